@@ -1,0 +1,1 @@
+# Examples built against the library targets.

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# The whole test suite from a fresh clone: installs what is missing, builds (warnings as errors),
+# runs every test, then rebuilds under AddressSanitizer + UndefinedBehaviorSanitizer and runs the
+# fast tests again, then fuzzes the input parsers for a bounded time.
+#
+#   scripts/test.sh              everything (what CI runs)
+#   FLATQUAD_SKIP_ASAN=1 ...     skip the sanitizer pass
+#   FLATQUAD_FUZZ_SECONDS=N ...  fuzzing time per target (default 30; 0 skips)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+jobs=$(nproc 2>/dev/null || echo 2)
+
+scripts/install-deps.sh
+
+cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DFLATQUAD_WERROR=ON \
+  -DFLATQUAD_BUILD_BENCH=ON
+cmake --build build/release -j "$jobs"
+ctest --test-dir build/release --output-on-failure -j "$jobs" --timeout 900
+
+if [[ "${FLATQUAD_SKIP_ASAN:-0}" != "1" ]]; then
+  cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DFLATQUAD_SANITIZE=ON \
+    -DFLATQUAD_WERROR=ON -DFLATQUAD_BUILD_EXAMPLES=OFF
+  cmake --build build/asan -j "$jobs"
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+    ctest --test-dir build/asan --output-on-failure -j "$jobs" -L fast --timeout 900
+fi
+
+if [[ -x scripts/fuzz.sh && "${FLATQUAD_FUZZ_SECONDS:-30}" != "0" ]]; then
+  scripts/fuzz.sh "${FLATQUAD_FUZZ_SECONDS:-30}"
+fi
+echo "test.sh: all tests passed"

@@ -1,0 +1,1 @@
+# Command-line front end: flatquad-plan, flatquad-track (see docs/).

@@ -1,0 +1,31 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# flatquad_add_test(<name> LABEL fast|slow SOURCES ... LIBS ...)
+# Every test executable compiles with warnings on (and sanitizers when FLATQUAD_SANITIZE is set).
+function(flatquad_add_test name)
+  cmake_parse_arguments(ARG "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE flatquad::flatquad ${ARG_LIBS} flatquad_warnings GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+flatquad_add_test(test_autodiff LABEL fast SOURCES test_autodiff.cpp)
+flatquad_add_test(test_bspline LABEL fast SOURCES test_bspline.cpp)
+flatquad_add_test(test_flatness LABEL fast SOURCES test_flatness.cpp)
+if(TARGET flatquad::cvode)
+  flatquad_add_test(test_open_loop LABEL fast SOURCES test_open_loop.cpp LIBS flatquad::cvode)
+endif()
+
+# The installed package works for a consumer project (find_package(flatquad CONFIG)).
+if(FLATQUAD_INSTALL)
+  add_test(NAME install_and_consume_package
+    COMMAND ${CMAKE_COMMAND}
+      -DFLATQUAD_BUILD_DIR=${PROJECT_BINARY_DIR}
+      -DCONSUMER_SOURCE_DIR=${PROJECT_SOURCE_DIR}/tests/consumer
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_test
+      -DGENERATOR=${CMAKE_GENERATOR}
+      -P ${PROJECT_SOURCE_DIR}/cmake/ConsumerTest.cmake)
+  set_tests_properties(install_and_consume_package PROPERTIES LABELS "slow;package" TIMEOUT 600)
+endif()
