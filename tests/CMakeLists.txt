@@ -7,16 +7,16 @@ function(flatquad_add_test name)
   cmake_parse_arguments(ARG "" "LABEL" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE flatquad::flatquad ${ARG_LIBS} flatquad_warnings GTest::gtest_main)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-flatquad_add_test(test_autodiff LABEL fast SOURCES test_autodiff.cpp)
-flatquad_add_test(test_bspline LABEL fast SOURCES test_bspline.cpp)
-flatquad_add_test(test_flatness LABEL fast SOURCES test_flatness.cpp)
-if(TARGET flatquad::cvode)
-  flatquad_add_test(test_open_loop LABEL fast SOURCES test_open_loop.cpp LIBS flatquad::cvode)
-endif()
+# One folder per area, each with its own CMakeLists.txt calling flatquad_add_test().
+foreach(area core planning baseline control cli hardening)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+    add_subdirectory(${area})
+  endif()
+endforeach()
 
 # The installed package works for a consumer project (find_package(flatquad CONFIG)).
 if(FLATQUAD_INSTALL)

@@ -1,0 +1,75 @@
+// Options of the four flatness-based tracking controllers (paper Sec. 5-6); docs/controllers.md
+// states each law and every default.
+#pragma once
+
+#include <array>
+#include <string>
+
+namespace flatquad {
+
+enum class ControllerKind {
+  kFeedback,           ///< "fb":  exact feedback linearization, Sec. 5.1
+  kFeedforward,        ///< "ff":  exact feedforward linearization, Sec. 5.2
+  kRobustFeedback,     ///< "rfb": FB with the Lyapunov-redesign term, Sec. 6.2, (89)-(91)
+  kRobustFeedforward,  ///< "rff": FF with the Lyapunov-redesign term, Sec. 6.2, (92)-(94)
+};
+
+inline const char* to_string(ControllerKind k) {
+  switch (k) {
+    case ControllerKind::kFeedback: return "fb";
+    case ControllerKind::kFeedforward: return "ff";
+    case ControllerKind::kRobustFeedback: return "rfb";
+    case ControllerKind::kRobustFeedforward: return "rff";
+  }
+  return "unknown";
+}
+
+/// Gains of the linear feedback (49)-(51) with the ERRATA item 9/13 corrections: the error
+/// dynamics are e'''' + K14 e''' + K13 e'' + K12 e' + K11 e = 0 for x (K1j) and y (K2j), and
+/// e'' + K32 e' + K31 e = 0 for z. Arrays hold (K_i1, K_i2, ...), lowest order first.
+struct FeedbackGains {
+  std::array<double, 4> x{625.0, 500.0, 150.0, 20.0};
+  std::array<double, 4> y{625.0, 500.0, 150.0, 20.0};
+  std::array<double, 2> z{25.0, 10.0};
+};
+
+/// Which robust term (ERRATA items 15-21, section 3).
+enum class RobustForm {
+  kPerAxis,  ///< v_ri = -sigma_i xi_i / max(|xi_i|, eps), sigma_1,2 = (alpha|v_i|+beta)/(1-alpha), sigma_3 = beta
+  kVector,   ///< the paper's (74), (88): v_r = -sigma xi / max(||xi||, eps), sigma = (alpha||v||+beta)/(1-alpha)
+};
+
+enum class RobustSaturation {
+  kBoundaryLayer,  ///< the paper's (88): xi / max(|xi|, eps), only C^0
+  kSmooth,         ///< xi / sqrt(|xi|^2 + eps^2), C-infinity
+};
+
+/// How the derivatives v_r3', v_r3'' that u2, u3 need (via v3bar', v3bar'') are obtained.
+enum class RobustDerivatives {
+  kErrorModel,  ///< differentiate v_r along the error model e' = H e + J v_r
+  kZero,        ///< treat v_r3 as piecewise constant
+};
+
+struct RobustOptions {
+  double alpha = 0.4;    ///< bound on |Delta_l| / l, (68); 0 <= alpha < 1
+  double beta = 1.0;     ///< bound on |G| of (86), always explicit
+  double epsilon = 0.1;  ///< boundary layer of (88)
+  double q_scale = 1.0;  ///< Q = q_scale * I in the Lyapunov equation (75)
+  RobustForm form = RobustForm::kPerAxis;
+  RobustSaturation saturation = RobustSaturation::kBoundaryLayer;
+  RobustDerivatives derivatives = RobustDerivatives::kErrorModel;
+};
+
+/// How FF reconstructs x'', x''', y'', y''' from the measured state for its feedback errors.
+enum class FeedforwardReconstruction {
+  kQuasiStatic,    ///< the quasi-static map (Q1)-(Q4) of FB (default)
+  kAppliedThrust,  ///< x'' = (u1d/M) sin(theta) cos(phi) etc. with the applied thrust u1d, u1d'
+};
+
+struct ControllerOptions {
+  FeedbackGains gains;
+  RobustOptions robust;
+  FeedforwardReconstruction feedforward_reconstruction = FeedforwardReconstruction::kQuasiStatic;
+};
+
+}  // namespace flatquad

@@ -1,0 +1,84 @@
+// PlanResult: what the planner returns, whatever the method and backend.
+#pragma once
+
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "flatquad/flatness/flat_jet.hpp"
+#include "flatquad/nlp/problem.hpp"
+#include "flatquad/planning/flat_trajectory.hpp"
+
+namespace flatquad {
+
+/// One constraint evaluated on the dense verification grid.
+struct ConstraintViolation {
+  std::string constraint;  ///< e.g. "obstacle 1 (block)", "pitch max", "thrust min"
+  double time = 0.0;       ///< where the worst value occurs [s]
+  /// Worst violation in the constraint's own units (level-set value, rad, N, ...); <= 0 means
+  /// satisfied (then it is minus the smallest slack).
+  double violation = -std::numeric_limits<double>::infinity();
+  /// For obstacles: how deep the path cuts into the constraint surface [m] (0 if it does not).
+  double depth = 0.0;
+};
+
+struct VerificationReport {
+  bool passed = false;
+  int grid_points = 0;
+  double tolerance = 0.0;
+  ConstraintViolation worst;                  ///< the worst over all constraints
+  std::vector<ConstraintViolation> per_constraint;  ///< the worst per constraint (obstacle, bound)
+  /// Smallest Euclidean distance from the path to any nominal obstacle surface (no margin) [m].
+  double min_obstacle_clearance = std::numeric_limits<double>::infinity();
+  std::string closest_obstacle;
+  double closest_obstacle_time = 0.0;
+};
+
+enum class PlanStatus {
+  kVerified = 0,          ///< solver converged and the dense grid holds every constraint
+  kUnverified,            ///< converged, dense grid violated, on_violation = warn: written, flagged
+  kVerificationFailed,    ///< converged, dense grid violated, on_violation = fail
+  kSolverFailed,          ///< the NLP solver did not converge (no valid trajectory)
+  kInvalidProblem,        ///< the problem could not be built (bad dimensions, infeasible by construction)
+};
+
+inline const char* to_string(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::kVerified: return "verified";
+    case PlanStatus::kUnverified: return "unverified";
+    case PlanStatus::kVerificationFailed: return "verification failed";
+    case PlanStatus::kSolverFailed: return "solver failed";
+    case PlanStatus::kInvalidProblem: return "invalid problem";
+  }
+  return "unknown";
+}
+
+struct PlanResult {
+  PlanStatus status = PlanStatus::kInvalidProblem;
+  std::string message;        ///< one line a user can act on
+  std::string method;         ///< "flat" | "full_collocation"
+  nlp::SolveResult solve;     ///< the last NLP solve (status, solver words, iterations, ...)
+  int solves = 0;             ///< 1 + refinement re-solves (+ multi-starts)
+  int total_iterations = 0;
+  double setup_seconds = 0.0;  ///< building problems and structures
+  double solve_seconds = 0.0;  ///< inside the solver, all solves
+  double objective = 0.0;
+  double horizon = 0.0;       ///< tf - t0 [s]
+  int num_variables = 0;
+  int num_constraints = 0;
+  std::vector<double> collocation_times;  ///< final collocation points [s]
+  VerificationReport verification;
+
+  /// The optimized flat outputs (method "flat"). Valid when has_trajectory.
+  FlatTrajectory trajectory;
+  bool has_trajectory = false;
+
+  /// Dense evaluation for output, valid for every method when has_trajectory: the jet of the
+  /// flat outputs at t (column k = k-th derivative).
+  std::function<FlatJet(double)> sample;
+};
+
+}  // namespace flatquad

@@ -1,0 +1,44 @@
+// The uncertain plant (paper eqs. (63)-(67)) and the closed-loop experiment of Sec. 7.
+#pragma once
+
+#include <functional>
+
+#include "flatquad/core/state.hpp"
+#include "flatquad/model/quadrotor_model.hpp"
+#include "flatquad/simulation/cvode_integrator.hpp"
+
+namespace flatquad {
+
+/// Seeded Gaussian measurement noise: the controller sees X + n, the plant evolves cleanly.
+struct NoiseOptions {
+  double position = 0.0;  ///< std. dev. of x, y, z [m]
+  double velocity = 0.0;  ///< of x', y', z' [m/s]
+  double attitude = 0.0;  ///< of theta, phi [rad]
+  double rates = 0.0;     ///< of theta', phi' [rad/s]
+  unsigned seed = 1;
+  /// Noise is held between samples at this rate [Hz]; 0 means the control rate in sampled mode
+  /// and 1000 Hz in continuous mode (a noise that changes at every right-hand-side call would
+  /// make the ODE non-deterministic).
+  double rate = 0.0;
+  bool enabled() const { return position > 0 || velocity > 0 || attitude > 0 || rates > 0; }
+};
+
+struct PlantOptions {
+  /// Delta_l / l of (66)-(67): the true arm length is l (1 + arm_length_error); the controller
+  /// knows only the nominal l.
+  double arm_length_error = 0.0;
+  /// (d_x, d_y, d_z, d_theta, d_phi)(t) of (63)-(67); empty means no disturbance.
+  std::function<Disturbance(double)> disturbance;
+  NoiseOptions noise;
+  /// Added to the reference's initial state to give the plant's initial state.
+  State initial_offset = State::Zero();
+};
+
+struct SimulationOptions {
+  IntegratorOptions integrator;  ///< defaults rtol 1e-8, atol 1e-10
+  double output_rate = 100.0;    ///< samples per second in the output [Hz]
+  double control_rate = 0.0;     ///< 0: continuous (controller inside the ODE); > 0: ZOH [Hz]
+  double duration = 0.0;         ///< 0: the reference trajectory's duration [s]
+};
+
+}  // namespace flatquad
