@@ -31,6 +31,7 @@ if(PkgConfig_FOUND)
 endif()
 find_package(NLopt CONFIG QUIET)
 find_package(SUNDIALS CONFIG QUIET)
+find_package(muparser CONFIG QUIET)
 
 # ---- Header-only library targets ------------------------------------------------------------
 add_library(flatquad INTERFACE)
@@ -63,6 +64,13 @@ if(TARGET SUNDIALS::cvode_shared)
   target_link_libraries(flatquad_cvode INTERFACE flatquad SUNDIALS::cvode_shared
     SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared)
   list(APPEND FLATQUAD_COMPONENTS cvode)
+endif()
+if(TARGET muparser::muparser)
+  add_library(flatquad_muparser INTERFACE)
+  add_library(flatquad::muparser ALIAS flatquad_muparser)
+  set_target_properties(flatquad_muparser PROPERTIES EXPORT_NAME muparser)
+  target_link_libraries(flatquad_muparser INTERFACE flatquad muparser::muparser)
+  list(APPEND FLATQUAD_COMPONENTS muparser)
 endif()
 message(STATUS "flatquad: solver components found: ${FLATQUAD_COMPONENTS}")
 

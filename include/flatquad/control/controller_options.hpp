@@ -58,6 +58,11 @@ struct RobustOptions {
   RobustForm form = RobustForm::kPerAxis;
   RobustSaturation saturation = RobustSaturation::kBoundaryLayer;
   RobustDerivatives derivatives = RobustDerivatives::kErrorModel;
+  /// The vector form's algebraic loop (v3bar -> x'', x''' -> xi, ||v|| -> v_r3, ERRATA item 21) is
+  /// solved by Newton's method on (v_r3, v_r3'): at most this many iterations ...
+  int loop_max_iterations = 30;
+  /// ... until |residual| <= loop_tolerance (1 + |(v_r3, v_r3')|) [m/s^2, m/s^3].
+  double loop_tolerance = 1e-10;
 };
 
 /// How FF reconstructs x'', x''', y'', y''' from the measured state for its feedback errors.
@@ -70,6 +75,10 @@ struct ControllerOptions {
   FeedbackGains gains;
   RobustOptions robust;
   FeedforwardReconstruction feedforward_reconstruction = FeedforwardReconstruction::kQuasiStatic;
+  /// Domain guard on the measured attitude [rad]: the step fails with kAttitudeSingular when
+  /// |theta| or |phi| reaches it. The default is the Euler singularity itself (90 deg, ERRATA
+  /// item 24); a smaller value stops a simulation earlier.
+  double attitude_limit = 1.5707963267948966;
 };
 
 }  // namespace flatquad

@@ -39,6 +39,8 @@ struct SimulationOptions {
   double output_rate = 100.0;    ///< samples per second in the output [Hz]
   double control_rate = 0.0;     ///< 0: continuous (controller inside the ODE); > 0: ZOH [Hz]
   double duration = 0.0;         ///< 0: the reference trajectory's duration [s]
+  /// The run stops as diverged when the 3-D position error exceeds this [m]; 0 disables.
+  double divergence_limit = 100.0;
 };
 
 }  // namespace flatquad
