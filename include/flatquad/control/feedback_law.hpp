@@ -27,6 +27,9 @@
 
 namespace flatquad {
 
+/// Reference jet the controllers read: column k = k-th derivative of (x, y, z), k = 0..6.
+using ReferenceJet = FlatJetN<6>;
+
 /// (B1)-(B3): v from the error e (10 entries) and the feedforward terms f. Templated on the
 /// scalar so it also runs on TimeJet numbers (derivatives along the error model).
 template <class S>
@@ -69,11 +72,9 @@ struct VerticalChannel {
 };
 
 /// (B3), (B5), (B6) given v_r3 and its derivatives (zero for FB, FF).
-template <int MaxDerivative>
-VerticalChannel vertical_channel(const FeedbackGains& K, double z, double z_dot,
-                                 const FlatJetN<MaxDerivative>& Fd, double v_r3, double v_r3_dot,
-                                 double v_r3_ddot) {
-  static_assert(MaxDerivative >= 4, "the vertical channel needs F3d up to the 4th derivative");
+inline VerticalChannel vertical_channel(const FeedbackGains& K, double z, double z_dot,
+                                        const ReferenceJet& Fd, double v_r3, double v_r3_dot,
+                                        double v_r3_ddot) {
   const double k31 = K.z[0], k32 = K.z[1];
   VerticalChannel c;
   c.e3 = z - Fd(2, 0);

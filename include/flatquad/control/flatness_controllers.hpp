@@ -38,9 +38,6 @@
 
 namespace flatquad {
 
-/// Reference jet the controllers read: column k = k-th derivative of (x, y, z), k = 0..6.
-using ReferenceJet = FlatJetN<6>;
-
 /// Any of the four laws, chosen at run time. Built once; operator() is the real-time step.
 class FlatnessController {
  public:

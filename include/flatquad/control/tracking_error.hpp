@@ -55,11 +55,10 @@ inline ReconstructedDerivatives reconstruct_quasi_static(const State& X, double 
 }
 
 /// (T1)-(T2) with the applied FF thrust.
-template <int MaxDerivative>
-ReconstructedDerivatives reconstruct_from_applied_thrust(const State& X,
-                                                         const FlatJetN<MaxDerivative>& Fd,
-                                                         double v3_bar, double v3_bar_dot,
-                                                         double gravity) noexcept {
+inline ReconstructedDerivatives reconstruct_from_applied_thrust(const State& X,
+                                                                const ReferenceJet& Fd,
+                                                                double v3_bar, double v3_bar_dot,
+                                                                double gravity) noexcept {
   using namespace state_index;
   ReconstructedDerivatives d;
   const double w = gravity + v3_bar;
@@ -82,9 +81,9 @@ ReconstructedDerivatives reconstruct_from_applied_thrust(const State& X,
 
 /// Assembles e from the measured state, the reference jet, the reconstruction and the vertical
 /// channel.
-template <int MaxDerivative>
-TrackingError tracking_error(const State& X, const FlatJetN<MaxDerivative>& Fd,
-                             const ReconstructedDerivatives& d, const VerticalChannel& c) noexcept {
+inline TrackingError tracking_error(const State& X, const ReferenceJet& Fd,
+                                    const ReconstructedDerivatives& d,
+                                    const VerticalChannel& c) noexcept {
   using namespace state_index;
   TrackingError e;
   e << X[kX] - Fd(0, 0), X[kVx] - Fd(0, 1), d.x2 - Fd(0, 2), d.x3 - Fd(0, 3),  //
