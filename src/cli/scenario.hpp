@@ -1,0 +1,61 @@
+// Scenario: one YAML file (docs/scenario.md) loaded into the library's option structs, fully
+// validated. The loader is the only place where degrees (keys ending in `_deg`) are converted to
+// radians and where the file's text positions are known; everything downstream is SI.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "flatquad/control/controller_options.hpp"
+#include "flatquad/planning/planning_problem.hpp"
+#include "flatquad/simulation/plant_options.hpp"
+
+namespace flatquad::cli {
+
+/// Names of the five disturbance channels of (63)-(67), in Disturbance order.
+inline const std::array<const char*, 5> kDisturbanceChannels{"x", "y", "z", "theta", "phi"};
+
+/// The `track:` section (docs/scenario.md, "track").
+struct TrackSpec {
+  std::vector<ControllerKind> controllers{ControllerKind::kFeedback, ControllerKind::kFeedforward,
+                                          ControllerKind::kRobustFeedback,
+                                          ControllerKind::kRobustFeedforward};
+  ControllerOptions controller;
+  /// Plant. `plant.disturbance` is left empty: each run builds its own DisturbanceFunction from
+  /// `disturbance_expressions` (so runs can proceed in parallel).
+  PlantOptions plant;
+  /// muParser expressions of t for (d_x, d_y, d_z, d_theta, d_phi) [N], as written in the file;
+  /// checked at load time.
+  std::array<std::string, 5> disturbance_expressions{"0", "0", "0", "0", "0"};
+  SimulationOptions simulation;  ///< integrator, rates, duration, divergence limit
+};
+
+struct Scenario {
+  std::string file;  ///< the path as given (used in messages)
+  std::string name;
+  bool has_plan = false;
+  PlanningProblem problem;  ///< vehicle and name are filled even without a plan section
+  bool has_track = false;
+  TrackSpec track;
+};
+
+/// What the calling command needs from the file.
+struct LoadOptions {
+  bool require_plan = true;   ///< flatquad-plan, or flatquad-track without --plan
+  bool require_track = false; ///< flatquad-track
+};
+
+/// Largest scenario file accepted [bytes].
+inline constexpr std::size_t kMaxScenarioBytes = 4u << 20;
+
+/// Reads and validates a scenario file. Throws InputError (one line: file:line:column: key: what
+/// was expected, what came) on any problem, including unreadable, binary or non-YAML files.
+Scenario load_scenario_file(const std::string& path, const LoadOptions& options = {});
+
+/// The same from text already in memory; `file` is the name used in messages.
+Scenario load_scenario_text(const std::string& text, const std::string& file,
+                            const LoadOptions& options = {});
+
+}  // namespace flatquad::cli

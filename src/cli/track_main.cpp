@@ -1,0 +1,271 @@
+// flatquad-track: tracks a scenario's plan with the flatness-based controllers (docs/cli.md).
+//
+//   flatquad-track scenario.yaml [--plan plan.json] [-o out/] [--controller rff[,fb,...]]
+//                  [--solver ipopt|nlopt] [--quiet]
+//
+// Plans in-process when no plan is given. Writes track_<name>.csv per controller and
+// summary.json into the output directory. Exit codes: 0 every run completed within the
+// divergence threshold, 1 a planning or tracking failure, 2 bad input (docs/errors.md).
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "atomic_file.hpp"
+#include "backends.hpp"
+#include "cli_common.hpp"
+#include "number_format.hpp"
+#include "plan_io.hpp"
+#include "scenario.hpp"
+#include "track_report.hpp"
+#include "yaml_view.hpp"
+
+namespace cli = flatquad::cli;
+namespace fs = std::filesystem;
+using flatquad::ControllerKind;
+using flatquad::PlanStatus;
+
+namespace {
+
+std::vector<ControllerKind> parse_controllers(const std::string& list) {
+  std::vector<ControllerKind> out;
+  std::stringstream ss(list);
+  std::string item;
+  const std::vector<std::string> names{"fb", "ff", "rfb", "rff"};
+  while (std::getline(ss, item, ',')) {
+    const auto it = std::find(names.begin(), names.end(), item);
+    if (it == names.end()) {
+      const std::string hint = cli::closest_match(item, names);
+      throw cli::InputError({"command line", 0, 0},
+                            "--controller: expected fb, ff, rfb or rff (comma-separated), got '" +
+                                item + "'" + (hint.empty() ? "" : " (did you mean '" + hint + "'?)"));
+    }
+    const auto kind = static_cast<ControllerKind>(it - names.begin());
+    if (std::find(out.begin(), out.end(), kind) == out.end()) out.push_back(kind);
+  }
+  if (out.empty()) {
+    throw cli::InputError({"command line", 0, 0}, "--controller: expected at least one controller");
+  }
+  return out;
+}
+
+std::string track_summary_json(const cli::Scenario& scenario,
+                               const std::vector<cli::TrackOutcome>& outcomes,
+                               const flatquad::FlatTrajectory& reference,
+                               const std::string& plan_file, const flatquad::PlanResult* planned,
+                               const cli::PlanRunInfo& plan_info, const std::string& plan_status) {
+  cli::JsonWriter j;
+  j.begin_object();
+  j.key("format").value("flatquad-track-summary");
+  j.key("version").value(1);
+  j.key("scenario").value(scenario.name);
+  j.key("scenario_file").value(scenario.file);
+  const bool all_ok = std::all_of(outcomes.begin(), outcomes.end(),
+                                  [](const cli::TrackOutcome& o) { return o.ok(); });
+  j.key("status").value(all_ok ? "ok" : "failed");
+  j.key("reference").begin_object();
+  j.key("source").value(plan_file.empty() ? "planned" : "file");
+  j.key("file").value(plan_file);
+  j.key("t0").value(reference.t0());
+  j.key("tf").value(reference.tf());
+  j.end_object();
+  const auto& track = scenario.track;
+  j.key("plant").begin_object();
+  j.key("arm_length_error").value(track.plant.arm_length_error);
+  j.key("disturbances").begin_object();
+  for (std::size_t i = 0; i < 5; ++i) {
+    j.key(cli::kDisturbanceChannels[i]).value(track.disturbance_expressions[i]);
+  }
+  j.end_object();
+  const auto& n = track.plant.noise;
+  j.key("noise").begin_object();
+  j.key("position").value(n.position);
+  j.key("velocity").value(n.velocity);
+  j.key("attitude").value(n.attitude);
+  j.key("rates").value(n.rates);
+  j.key("seed").value(static_cast<long long>(n.seed));
+  j.end_object();
+  j.end_object();
+  j.key("control_rate").value(track.simulation.control_rate);
+  j.key("output_rate").value(track.simulation.output_rate);
+  j.key("controllers").begin_array();
+  for (const auto& o : outcomes) cli::write_outcome_json(j, o);
+  j.end_array();
+  j.key("plan");
+  if (planned) {
+    cli::write_plan_summary(j, scenario, *planned, plan_info);
+  } else {
+    j.begin_object();
+    j.key("format").value("flatquad-plan-summary");
+    j.key("version").value(1);
+    j.key("scenario").value(scenario.name);
+    j.key("status").value(plan_status == "samples" ? "verified" : plan_status);
+    j.key("source_file").value(plan_file);
+    j.key("trajectory");
+    cli::write_trajectory_json(j, reference);
+    j.end_object();
+  }
+  j.end_object();
+  return j.str();
+}
+
+int run(int argc, char** argv) {
+  CLI::App app{"Tracks a planned trajectory with flatness-based controllers (docs/cli.md)",
+               "flatquad-track"};
+  std::string scenario_path, plan_file, out_dir = "out", controllers, solver;
+  bool quiet = false;
+  app.add_option("scenario", scenario_path, "scenario YAML file with a track section")->required();
+  app.add_option("--plan", plan_file,
+                 "plan summary from flatquad-plan --summary (or a summary.json, or a plan CSV)");
+  app.add_option("-o,--output", out_dir, "output directory")->capture_default_str();
+  app.add_option("--controller", controllers, "controllers to run: fb, ff, rfb, rff (comma list)");
+  app.add_option("--solver", solver, "override plan.solver.name when planning in-process")
+      ->check(CLI::IsMember({"ipopt", "nlopt"}));
+  app.add_flag("-q,--quiet", quiet, "print nothing on success");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    cli::print_error(std::string("command line: ") + e.what() + " (see flatquad-track --help)");
+    return cli::kExitBadInput;
+  }
+
+  cli::Scenario scenario;
+  cli::LoadedPlan loaded;
+  try {
+    std::error_code ec;
+    if (out_dir.empty()) throw cli::InputError({"command line", 0, 0}, "-o: expected a directory");
+    if (fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec)) {
+      throw cli::InputError({"command line", 0, 0},
+                            "-o: expected a directory, got the file '" + out_dir + "'");
+    }
+    scenario = cli::load_scenario_file(scenario_path, {plan_file.empty(), true});
+    if (!controllers.empty()) scenario.track.controllers = parse_controllers(controllers);
+    if (!solver.empty()) scenario.problem.solver.name = solver;
+    if (!plan_file.empty()) {
+      loaded = cli::read_plan_file(plan_file);
+      if (loaded.status == "unverified") {
+        cli::print_warning(plan_file + ": the plan is UNVERIFIED (it violates a constraint between "
+                           "collocation points)");
+      } else if (loaded.status == "samples") {
+        cli::print_warning(plan_file + ": reference rebuilt from CSV samples (C4 interpolation); "
+                           "a plan summary (--summary plan.json) reloads the plan exactly");
+      }
+    }
+  } catch (const cli::InputError& e) {
+    cli::print_error(e.what());
+    return cli::kExitBadInput;
+  }
+
+  flatquad::FlatTrajectory reference;
+  flatquad::PlanResult planned;
+  cli::PlanRunInfo plan_info;
+  bool have_planned = false;
+  if (plan_file.empty()) {
+    try {
+      planned = cli::run_planner(scenario.problem);
+    } catch (const flatquad::Error& e) {
+      cli::print_error(scenario.file + ": the planner rejected the problem: " + e.what());
+      return cli::kExitBadInput;
+    }
+    plan_info.cost = cli::cost_name(scenario.problem.cost);
+    plan_info.solver = scenario.problem.solver.name;
+    if (planned.status == PlanStatus::kInvalidProblem) {
+      cli::print_error(scenario.file + ": the planner rejected the problem: " + planned.message);
+      return cli::kExitBadInput;
+    }
+    const bool usable = planned.status == PlanStatus::kVerified ||
+                        planned.status == PlanStatus::kUnverified;
+    if (!usable || !planned.has_trajectory) {
+      std::cout << cli::plan_report_text(scenario, planned, plan_info);
+      cli::print_error(scenario.file + ": planning failed (" + to_string(planned.status) +
+                       (planned.message.empty() ? "" : ": " + planned.message) +
+                       "); nothing to track");
+      return cli::kExitFailure;
+    }
+    if (planned.status == PlanStatus::kUnverified) {
+      cli::print_warning("tracking an UNVERIFIED plan (verify.on_violation is warn)");
+    }
+    reference = planned.trajectory;
+    have_planned = true;
+    if (!quiet) std::cout << cli::plan_report_text(scenario, planned, plan_info) << "\n";
+  } else {
+    reference = loaded.trajectory;
+  }
+
+  std::vector<cli::TrackOutcome> outcomes;
+  for (const ControllerKind kind : scenario.track.controllers) {
+    cli::TrackOutcome o;
+    o.controller = kind;
+    try {
+      o.result = cli::run_tracking(scenario.track, kind, scenario.problem.vehicle, reference);
+    } catch (const flatquad::Error& e) {
+      o.error = e.what();
+    }
+    o.csv_path = (fs::path(out_dir) / ("track_" + std::string(to_string(kind)) + ".csv")).string();
+    outcomes.push_back(std::move(o));
+  }
+
+  try {
+    std::error_code ec;
+    fs::create_directories(out_dir, ec);
+    if (!fs::is_directory(out_dir)) {
+      throw flatquad::Error("cannot create the output directory '" + out_dir + "': " + ec.message());
+    }
+    for (const auto& o : outcomes) {
+      cli::write_file_atomically(o.csv_path, cli::track_csv(o.result));
+    }
+    const std::string summary_path = (fs::path(out_dir) / "summary.json").string();
+    cli::write_file_atomically(
+        summary_path, track_summary_json(scenario, outcomes, reference, plan_file,
+                                         have_planned ? &planned : nullptr, plan_info,
+                                         loaded.status));
+  } catch (const flatquad::Error& e) {
+    cli::print_error(e.what());
+    return cli::kExitFailure;
+  }
+
+  const bool all_ok = std::all_of(outcomes.begin(), outcomes.end(),
+                                  [](const cli::TrackOutcome& o) { return o.ok(); });
+  if (!quiet || !all_ok) {
+    std::cout << "flatquad-track: " << scenario.name << " (" << scenario.file << "), reference "
+              << (plan_file.empty() ? "planned in-process" : plan_file) << ", t in ["
+              << reference.t0() << ", " << reference.tf() << "] s, outputs in " << out_dir << "/\n"
+              << cli::track_table(outcomes) << std::flush;
+  }
+  for (const auto& o : outcomes) {
+    if (o.ok()) continue;
+    const std::string name = to_string(o.controller);
+    if (!o.error.empty()) {
+      cli::print_error(name + ": tracking could not start: " + o.error);
+    } else {
+      const flatquad::State& X = o.result.failure_state;
+      std::string state;
+      for (int i = 0; i < 10; ++i) state += (i ? ", " : "") + cli::format_number(X[i]);
+      cli::print_error(name + ": tracking failed at t = " +
+                       cli::format_number(o.result.failure_time) + " s: " + o.status() + ": " +
+                       o.result.message + "; state [" + state + "]");
+    }
+  }
+  return all_ok ? cli::kExitOk : cli::kExitFailure;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  cli::install_signal_cleanup();
+  try {
+    return run(argc, argv);
+  } catch (const std::bad_alloc&) {
+    cli::print_error("out of memory");
+    return cli::kExitFailure;
+  } catch (const std::exception& e) {
+    cli::print_error(std::string("internal error: ") + e.what());
+    return cli::kExitFailure;
+  } catch (...) {
+    cli::print_error("internal error");
+    return cli::kExitFailure;
+  }
+}
