@@ -150,7 +150,11 @@ PlanSamples read_plan_csv_text(const std::string& text, const std::string& file)
         throw InputError(SourceLocation{file, line_no, 1},
                          "header: expected the plan columns t,x,y,z,vx,vy,vz,ax,ay,az,jx,jy,jz,"
                          "sx,sy,sz (as flatquad-plan writes them), missing " +
-                             join_alternatives(missing));
+                             [&] {
+                               std::string list;
+                               for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
+                               return list;
+                             }());
       }
       continue;
     }

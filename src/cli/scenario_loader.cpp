@@ -594,10 +594,10 @@ std::array<double, N> gain_list(const YamlValue& v) {
     for (const auto& p : gains_to_poles(k)) {
       poles << " " << fmt(p.real()) << (p.imag() >= 0 ? "+" : "") << fmt(p.imag()) << "i";
     }
-    v.expected(std::string("Hurwitz gains (error polynomial ") +
-               (N == 4 ? "s^4 + K4 s^3 + K3 s^2 + K2 s + K1" : "s^2 + K2 s + K1") +
-               " with all roots in the open left half plane), got " + fmt_vec(g) +
-               " with poles" + poles.str());
+    v.fail(std::string("expected Hurwitz gains (error polynomial ") +
+           (N == 4 ? "s^4 + K4 s^3 + K3 s^2 + K2 s + K1" : "s^2 + K2 s + K1") +
+           " with all roots in the open left half plane), got " + fmt_vec(g) + " with poles" +
+           poles.str());
   }
   return k;
 }

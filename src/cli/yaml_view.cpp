@@ -413,7 +413,7 @@ void check_text(const std::string& text, const std::string& file) {
   std::size_t i = 0;
   auto bad = [&](const std::string& why) {
     throw InputError(SourceLocation{file, line, column},
-                     "expected a UTF-8 text file, got " + why + " (byte " + std::to_string(i) +
+                     "(top level): expected a UTF-8 text file, got " + why + " (byte " + std::to_string(i) +
                          "); is this a binary file?");
   };
   while (i < text.size()) {
@@ -446,6 +446,53 @@ void check_text(const std::string& text, const std::string& file) {
   }
 }
 
+namespace {
+
+// The block-style key path that encloses line `line` (1-based) of `text`, by indentation: good
+// enough to say where a syntax error is ("plan.obstacles") when the parser cannot.
+std::string enclosing_keys(const std::string& text, int line) {
+  std::vector<std::string> lines;
+  std::size_t pos = 0;
+  while (pos <= text.size() && static_cast<int>(lines.size()) < line) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    lines.push_back(text.substr(pos, end - pos));
+    pos = end + 1;
+  }
+  std::vector<std::string> path;
+  std::size_t limit = std::string::npos;  // indentation the next enclosing key must be below
+  for (int i = static_cast<int>(lines.size()) - 1; i >= 0; --i) {
+    const std::string& l = lines[static_cast<std::size_t>(i)];
+    const std::size_t indent = l.find_first_not_of(" \t");
+    if (indent == std::string::npos || l[indent] == '#') continue;
+    std::size_t key_start = indent;
+    if (l[key_start] == '-') {
+      key_start = l.find_first_not_of(" \t", key_start + 1);
+      if (key_start == std::string::npos) continue;
+    }
+    const std::size_t colon = l.find(':', key_start);
+    const bool is_key = colon != std::string::npos &&
+                        (colon + 1 == l.size() || l[colon + 1] == ' ') &&
+                        l.find_first_of("{[\"'", key_start) > colon;
+    const bool first = i == static_cast<int>(lines.size()) - 1;
+    if (first) {
+      limit = indent + 1;  // the error line's own key counts
+    }
+    if (indent < limit && is_key) {
+      path.insert(path.begin(), l.substr(key_start, colon - key_start));
+      limit = indent;
+    } else if (indent < limit) {
+      limit = indent;
+    }
+    if (limit == 0) break;
+  }
+  std::string out;
+  for (const auto& k : path) out += (out.empty() ? "" : ".") + k;
+  return out;
+}
+
+}  // namespace
+
 YamlValue parse_document(const std::string& text, const std::string& file) {
   check_text(text, file);
   YAML::Node root;
@@ -457,7 +504,9 @@ YamlValue parse_document(const std::string& text, const std::string& file) {
       where.line = e.mark.line + 1;
       where.column = e.mark.column + 1;
     }
-    throw InputError(where, "not valid YAML: " + e.msg);
+    const std::string near = where.line > 0 ? enclosing_keys(text, where.line) : "";
+    throw InputError(where, (near.empty() ? std::string("(top level)") : near) +
+                                ": not valid YAML: " + e.msg);
   }
   return YamlValue(root, "", std::make_shared<const std::string>(file), YAML::Mark());
 }

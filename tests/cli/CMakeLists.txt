@@ -1,0 +1,13 @@
+# Tests of the command-line tools: the scenario loader and file formats (linked directly), and the
+# real executables run as child processes (their paths come from generator expressions).
+if(TARGET flatquad-plan AND TARGET flatquad-track)
+  set(cli_exes
+    FLATQUAD_PLAN_EXE="$<TARGET_FILE:flatquad-plan>"
+    FLATQUAD_TRACK_EXE="$<TARGET_FILE:flatquad-track>"
+    FLATQUAD_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+
+  flatquad_add_test(test_cli_bad_scenarios LABEL fast SOURCES test_bad_scenarios.cpp
+    LIBS flatquad_cli_core)
+  target_compile_definitions(test_cli_bad_scenarios PRIVATE ${cli_exes})
+  add_dependencies(test_cli_bad_scenarios flatquad-plan flatquad-track)
+endif()
