@@ -64,7 +64,8 @@ class DisturbanceExpression {
  private:
   void parse() {
     const bool blank = expression_.find_first_not_of(" \t\r\n") == std::string::npos;
-    require(!blank, name_ + ": expected an expression of t (e.g. \"cos(2*t)+1\"), got an empty one");
+    require(!blank, name_ + ": expected an expression of t (e.g. \"cos(2*t)+1\"), got an empty one: \"" +
+                        expression_ + "\"");
     parser_ = std::make_unique<mu::Parser>();
     time_ = std::make_unique<double>(0.0);
     try {
