@@ -2,6 +2,7 @@
 // (planning/full_collocation_nlp.hpp) against finite differences and independent evaluations.
 #include <cmath>
 #include <limits>
+#include <ostream>
 #include <random>
 #include <set>
 #include <string>
@@ -38,7 +39,20 @@ struct Case {
   std::string name;
   PlanningProblem problem;
   int nodes;
+  std::vector<FullCollocationSite> sites = {};
 };
+
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
+
+// Obstacles whose level sets stay O(1..1e3) over the box, so finite differences are accurate
+// everywhere (the paper's exponent-10 blocks reach 1e9 far away, where FD is rounding noise).
+PlanningProblem well_scaled_problem() {
+  PlanningProblem p = testing::paper_simulation_1();
+  p.obstacles = {testing::make_obstacle("ellipsoid", {2.5, 5.0, 0.5}, {1.5, 2.0, 3.0}, {2, 2, 4}),
+                 testing::make_obstacle("rounded box", {3.5, 8.0, -0.5}, {1.0, 1.5, 2.0}, {2, 4, 2})};
+  p.bounds.max_speed = 6.0;
+  return p;
+}
 
 std::vector<Case> derivative_cases() {
   std::vector<Case> cases;
@@ -67,6 +81,19 @@ std::vector<Case> derivative_cases() {
   PlanningProblem distance = jerk;
   distance.safety_margin = SafetyMargin{0.2, SafetyMarginKind::kDistance};
   cases.push_back({"distance_margin_9", distance, 9});
+  PlanningProblem scaled = well_scaled_problem();
+  const double node_tau = chebyshev_gauss_lobatto_points(9)[3];
+  std::vector<FullCollocationSite> sites = {{0, -1, -0.37}, {1, -1, 0.21}, {1, -1, node_tau},
+                                            {-1, 0, 0.5}, {-1, 1, -0.8}, {-1, 2, 0.05}};
+  cases.push_back({"sites_well_scaled_9", scaled, 9, sites});
+  PlanningProblem scaled_free = scaled;
+  scaled_free.cost.derivative_order = 4;
+  scaled_free.horizon.free = true;
+  scaled_free.horizon.min = 2.0;
+  scaled_free.horizon.max = 9.0;
+  cases.push_back({"sites_snap_free_horizon_9", scaled_free, 9, sites});
+  PlanningProblem paper_sites = jerk;
+  cases.push_back({"sites_paper_obstacles_9", paper_sites, 9, {{0, -1, 0.1}, {3, -1, -0.4}}});
   return cases;
 }
 
@@ -74,7 +101,7 @@ class FullCollocationDerivatives : public ::testing::TestWithParam<Case> {};
 
 TEST_P(FullCollocationDerivatives, MatchFiniteDifferences) {
   const Case& c = GetParam();
-  FullCollocationNlp nlp(c.problem, c.nodes);
+  FullCollocationNlp nlp(c.problem, c.nodes, c.sites);
   for (unsigned seed : {1u, 2u}) {
     const Eigen::VectorXd x = perturbed_start(nlp, seed);
     const Eigen::VectorXd lambda = random_multipliers(nlp.num_constraints(), 10 + seed);
@@ -105,7 +132,7 @@ TEST(FullCollocationNlp, PaperSizes) {
 
 TEST(FullCollocationNlp, SparsityIsLowerTriangleWithoutDuplicates) {
   for (const Case& c : derivative_cases()) {
-    const FullCollocationNlp nlp(c.problem, c.nodes);
+    const FullCollocationNlp nlp(c.problem, c.nodes, c.sites);
     const nlp::Sparsity& h = nlp.hessian_sparsity();
     std::set<std::pair<int, int>> seen;
     for (int k = 0; k < h.nonzeros(); ++k) {

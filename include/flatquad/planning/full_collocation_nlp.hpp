@@ -15,8 +15,13 @@
 //   (u1/M) cos(theta) cos(phi) >= a_lift      g + z'' >= a_lift (thrust up), all nodes  (FC5)
 //   x'^2 + y'^2 + z'^2 <= v_max^2             when a speed bound is set, interior nodes (FC6)
 //   h_o(x_k, y_k, z_k) >= 0                   obstacles (20), interior nodes            (FC7)
+//   h_o(P(tau_s)) >= 0,  p_min,a <= P_a(tau_s) <= p_max,a
+//                                             refinement sites between nodes: P(tau) =
+//                                             sum_k l_k(tau) p_k, the interpolated position (FC10)
 // D is the CGL differentiation matrix (spline/chebyshev.hpp, (C3)); d/dt = (2/T) d/dtau. The end
 // nodes carry no obstacle or speed rows: their states are fixed and checked at construction.
+// l_k are the Lagrange polynomials of the nodes (barycentric form (C2)), so a site row couples the
+// positions of every node (dense Jacobian row, dense position-position Hessian block).
 //
 // Costs (FC8), with Clenshaw-Curtis weights w_k (C4) and a_k = f_v(X_k, U_k) = (x'', y'', z'')_k:
 //   min derivative of order q (2, 3, 4):  J = (T/2) sum_k w_k |((2/T) D)^(q-2) a|_k^2
@@ -31,6 +36,7 @@
 // Hessian) are built once; callbacks only fill preallocated arrays and never allocate or throw.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <functional>
@@ -81,23 +87,73 @@ class SlotTable {
 
 }  // namespace detail
 
+/// A constraint on the interpolated position at normalized time tau, between the nodes (FC10):
+/// obstacle `obstacle` (index into PlanningProblem::obstacles) when >= 0, else the position box
+/// on axis `axis` (0 x, 1 y, 2 z). Added by refinement where the dense check finds violations.
+struct FullCollocationSite {
+  int obstacle = -1;
+  int axis = -1;
+  double tau = 0.0;
+  bool operator<(const FullCollocationSite& o) const {
+    if (obstacle != o.obstacle) return obstacle < o.obstacle;
+    if (axis != o.axis) return axis < o.axis;
+    return tau < o.tau;
+  }
+  bool operator==(const FullCollocationSite& o) const {
+    return obstacle == o.obstacle && axis == o.axis && tau == o.tau;
+  }
+};
+
 class FullCollocationNlp final : public nlp::Problem {
  public:
   static constexpr int kStates = 10;
   static constexpr int kInputs = 3;
   static constexpr int kNodeSize = kStates + kInputs;
 
-  /// Builds the NLP for `problem` on `num_nodes` CGL points (0: problem.collocation.points).
-  /// Throws Error when the problem cannot be posed (see validate_problem()).
-  explicit FullCollocationNlp(const PlanningProblem& problem, int num_nodes = 0)
+  /// Builds the NLP for `problem` on `num_nodes` CGL points (0: problem.collocation.points),
+  /// with refinement `sites` between the nodes (sorted, duplicates dropped). Throws Error when the
+  /// problem cannot be posed (see validate_problem()).
+  explicit FullCollocationNlp(const PlanningProblem& problem, int num_nodes = 0,
+                              std::vector<FullCollocationSite> sites = {})
       : problem_(problem),
         n_(num_nodes > 0 ? num_nodes : problem.collocation.points),
         free_horizon_(problem.horizon.free),
-        surfaces_() {
+        surfaces_(),
+        sites_(std::move(sites)) {
     validate_problem();
+    std::sort(sites_.begin(), sites_.end());
+    sites_.erase(std::unique(sites_.begin(), sites_.end()), sites_.end());
+    for (const FullCollocationSite& site : sites_) {
+      const bool obstacle = site.obstacle >= 0 &&
+                            site.obstacle < static_cast<int>(problem_.obstacles.size());
+      const bool box = site.obstacle < 0 && site.axis >= 0 && site.axis < 3;
+      require((obstacle || box) && std::isfinite(site.tau) && site.tau >= -1.0 && site.tau <= 1.0,
+              "full collocation site: expected an obstacle index or an axis, and tau in [-1, 1]");
+    }
     tau_ = chebyshev_gauss_lobatto_points(n_);
     D_ = chebyshev_differentiation_matrix(n_);
     weights_ = clenshaw_curtis_weights(n_);
+    const Eigen::VectorXd barycentric = chebyshev_barycentric_weights(n_);
+    site_basis_.assign(sites_.size(), std::vector<double>(static_cast<std::size_t>(n_), 0.0));
+    for (std::size_t i = 0; i < sites_.size(); ++i) {
+      // Lagrange basis l_k(tau) in barycentric form (C2); exact 0/1 at a node.
+      std::vector<double>& l = site_basis_[i];
+      const double t = sites_[i].tau;
+      int hit = -1;
+      for (int k = 0; k < n_; ++k) {
+        if (t == tau_[k]) hit = k;
+      }
+      if (hit >= 0) {
+        l[static_cast<std::size_t>(hit)] = 1.0;
+        continue;
+      }
+      double sum = 0.0;
+      for (int k = 0; k < n_; ++k) {
+        l[static_cast<std::size_t>(k)] = barycentric[k] / (t - tau_[k]);
+        sum += l[static_cast<std::size_t>(k)];
+      }
+      for (double& v : l) v /= sum;
+    }
     for (const Superellipsoid& ob : problem_.obstacles) {
       surfaces_.push_back(constraint_surface(ob, problem_.safety_margin));
     }
@@ -140,6 +196,8 @@ class FullCollocationNlp final : public nlp::Problem {
   int num_lift_rows() const { return n_; }
   int num_speed_rows() const { return has_speed_ ? n_ - 2 : 0; }
   int num_obstacle_rows() const { return static_cast<int>(surfaces_.size()) * (n_ - 2); }
+  int num_site_rows() const { return static_cast<int>(sites_.size()); }
+  const std::vector<FullCollocationSite>& sites() const { return sites_; }
 
   // ---- initial point ------------------------------------------------------------------------
   /// The starting point handed to solvers.
@@ -237,7 +295,8 @@ class FullCollocationNlp final : public nlp::Problem {
   // ---- nlp::Problem -------------------------------------------------------------------------
   int num_variables() const override { return kNodeSize * n_ + (free_horizon_ ? 1 : 0); }
   int num_constraints() const override {
-    return num_defect_rows() + num_lift_rows() + num_speed_rows() + num_obstacle_rows();
+    return num_defect_rows() + num_lift_rows() + num_speed_rows() + num_obstacle_rows() +
+           num_site_rows();
   }
 
   void bounds(double* xl, double* xu, double* gl, double* gu) const override {
@@ -293,6 +352,16 @@ class FullCollocationNlp final : public nlp::Problem {
     for (int k = 0; k < num_obstacle_rows(); ++k, ++row) {
       gl[row] = 0.0;
       gu[row] = nlp::kInfinity;
+    }
+    for (const FullCollocationSite& site : sites_) {
+      if (site.obstacle >= 0) {
+        gl[row] = 0.0;
+        gu[row] = nlp::kInfinity;
+      } else {
+        gl[row] = b.position_min[site.axis];
+        gu[row] = b.position_max[site.axis];
+      }
+      ++row;
     }
   }
 
@@ -394,6 +463,14 @@ class FullCollocationNlp final : public nlp::Problem {
                                      x[state_variable(k, kZ)]);
       }
     }
+    for (std::size_t i = 0; i < sites_.size(); ++i, ++row) {
+      const Eigen::Vector3d P = site_position(x, i);
+      const FullCollocationSite& site = sites_[i];
+      g[row] = site.obstacle >= 0
+                   ? obstacle_constraint(surfaces_[static_cast<std::size_t>(site.obstacle)], P[0],
+                                         P[1], P[2])
+                   : P[site.axis];
+    }
     for (int i = 0; i < row; ++i) {
       if (!std::isfinite(g[i])) return false;
     }
@@ -451,6 +528,23 @@ class FullCollocationNlp final : public nlp::Problem {
         const autodiff::Dual2<3> h = obstacle_dual(x, o, k);
         const auto& s = obstacle_slots_[o][static_cast<std::size_t>(k)];
         for (int w = 0; w < 3; ++w) values[s[static_cast<std::size_t>(w)]] += h.g[static_cast<std::size_t>(w)];
+      }
+    }
+    for (std::size_t i = 0; i < sites_.size(); ++i) {
+      std::array<double, 3> grad{};
+      if (sites_[i].obstacle >= 0) {
+        const autodiff::Dual2<3> h = site_obstacle_dual(x, i);
+        grad = h.g;
+      } else {
+        grad[static_cast<std::size_t>(sites_[i].axis)] = 1.0;
+      }
+      const std::vector<double>& l = site_basis_[i];
+      const std::vector<int>& slots = site_jacobian_slots_[i];
+      for (int k = 0; k < n_; ++k) {
+        for (int a = 0; a < 3; ++a) {
+          values[slots[static_cast<std::size_t>(3 * k + a)]] +=
+              grad[static_cast<std::size_t>(a)] * l[static_cast<std::size_t>(k)];
+        }
       }
     }
     for (int s = 0; s < nnz; ++s) {
@@ -522,6 +616,22 @@ class FullCollocationNlp final : public nlp::Problem {
         }
       }
     }
+    // Sites: lambda Hess h(P) (x) l l^T over the positions of every pair of nodes.
+    for (std::size_t i = 0; i < sites_.size(); ++i, ++row) {
+      if (sites_[i].obstacle < 0 || lambda[row] == 0.0) continue;
+      const autodiff::Dual2<3> h = site_obstacle_dual(x, i);
+      const std::vector<double>& l = site_basis_[i];
+      for (int p = 0; p < 3 * n_; ++p) {
+        const double lp = lambda[row] * l[static_cast<std::size_t>(p / 3)];
+        if (lp == 0.0) continue;
+        for (int q = 0; q <= p; ++q) {
+          const double w = l[static_cast<std::size_t>(q / 3)];
+          if (w == 0.0) continue;
+          values[position_pair_slots_[static_cast<std::size_t>(p * 3 * n_ + q)]] +=
+              lp * w * h.hessian(p % 3, q % 3);
+        }
+      }
+    }
 
     // Cost.
     if (sigma != 0.0) {
@@ -570,6 +680,15 @@ class FullCollocationNlp final : public nlp::Problem {
     i -= num_lift_rows();
     if (i < num_speed_rows()) return "speed at node " + std::to_string(i + 1);
     i -= num_speed_rows();
+    if (i >= num_obstacle_rows()) {
+      const FullCollocationSite& site = sites_[static_cast<std::size_t>(i - num_obstacle_rows())];
+      const std::string where = " at tau = " + std::to_string(site.tau) + " (between nodes)";
+      if (site.axis >= 0 && site.obstacle < 0) {
+        return std::string("position ") + "xyz"[site.axis] + where;
+      }
+      const Superellipsoid& ob = problem_.obstacles[static_cast<std::size_t>(site.obstacle)];
+      return (ob.name.empty() ? "obstacle " + std::to_string(site.obstacle + 1) : ob.name) + where;
+    }
     const int o = i / (n_ - 2), k = i % (n_ - 2) + 1;
     const Superellipsoid& ob = problem_.obstacles[static_cast<std::size_t>(o)];
     const std::string name = ob.name.empty() ? "obstacle " + std::to_string(o + 1) : ob.name;
@@ -737,6 +856,13 @@ class FullCollocationNlp final : public nlp::Problem {
         s[2] = J.slot(row, state_variable(k, kZ));
       }
     }
+    site_jacobian_slots_.assign(sites_.size(), {});
+    for (std::size_t i = 0; i < sites_.size(); ++i, ++row) {
+      std::vector<int>& slots = site_jacobian_slots_[i];
+      for (int k = 0; k < n_; ++k) {
+        for (int a = 0; a < 3; ++a) slots.push_back(J.slot(row, position_variable(k, a)));
+      }
+    }
     jacobian_ = J.release();
 
     // Hessian (lower triangle). Dual2 lower-triangle order: (0,0) (1,0) (1,1) (2,0) (2,1) (2,2).
@@ -797,6 +923,20 @@ class FullCollocationNlp final : public nlp::Problem {
         }
       }
       if (free_horizon_) horizon_horizon_slot_ = H.symmetric_slot(T_index, T_index);
+    }
+    bool obstacle_sites = false;
+    for (const FullCollocationSite& site : sites_) obstacle_sites |= site.obstacle >= 0;
+    position_pair_slots_.clear();
+    if (obstacle_sites) {
+      // p = 3 k + a indexes the positions; positions of later nodes have larger global indices,
+      // and within a node x < y < z, so p >= q gives the lower triangle.
+      position_pair_slots_.assign(static_cast<std::size_t>(9 * n_ * n_), -1);
+      for (int p = 0; p < 3 * n_; ++p) {
+        for (int q = 0; q <= p; ++q) {
+          position_pair_slots_[static_cast<std::size_t>(p * 3 * n_ + q)] =
+              H.symmetric_slot(position_variable(p / 3, p % 3), position_variable(q / 3, q % 3));
+        }
+      }
     }
     hessian_ = H.release();
   }
@@ -932,6 +1072,27 @@ class FullCollocationNlp final : public nlp::Problem {
     return f;
   }
 
+  static int position_variable(int k, int a) {
+    return state_variable(k, a == 0 ? state_index::kX : (a == 1 ? state_index::kY : state_index::kZ));
+  }
+
+  // P(tau_s) = sum_k l_k(tau_s) p_k
+  Eigen::Vector3d site_position(const double* x, std::size_t i) const {
+    Eigen::Vector3d P = Eigen::Vector3d::Zero();
+    const std::vector<double>& l = site_basis_[i];
+    for (int k = 0; k < n_; ++k) {
+      for (int a = 0; a < 3; ++a) P[a] += l[static_cast<std::size_t>(k)] * x[position_variable(k, a)];
+    }
+    return P;
+  }
+
+  autodiff::Dual2<3> site_obstacle_dual(const double* x, std::size_t i) const {
+    using D2 = autodiff::Dual2<3>;
+    const Eigen::Vector3d P = site_position(x, i);
+    return obstacle_constraint(surfaces_[static_cast<std::size_t>(sites_[i].obstacle)],
+                               D2::variable(P[0], 0), D2::variable(P[1], 1), D2::variable(P[2], 2));
+  }
+
   autodiff::Dual2<3> obstacle_dual(const double* x, std::size_t o, int k) const {
     using D2 = autodiff::Dual2<3>;
     using namespace state_index;
@@ -944,6 +1105,8 @@ class FullCollocationNlp final : public nlp::Problem {
   int n_;
   bool free_horizon_;
   std::vector<ConstraintSurface> surfaces_;
+  std::vector<FullCollocationSite> sites_;
+  std::vector<std::vector<double>> site_basis_;  // l_k(tau_s) per site
   bool has_speed_ = false;
   bool derivative_cost_ = false;
   int cost_exponent_ = 1;
@@ -959,6 +1122,8 @@ class FullCollocationNlp final : public nlp::Problem {
   std::vector<std::array<int, 2>> torque_slots_;
   std::vector<std::array<int, kNodeSize>> horizon_slots_;
   std::vector<int> cross_slots_;
+  std::vector<std::vector<int>> site_jacobian_slots_;  // 3 n per site: (node, axis)
+  std::vector<int> position_pair_slots_;               // (3n)^2, lower triangle used
   int horizon_horizon_slot_ = -1;
 
   Eigen::VectorXd x0_;
