@@ -1,0 +1,13 @@
+# Controllers, robust term, closed loop (issue 4).
+flatquad_add_test(test_gains_lyapunov LABEL fast SOURCES test_gains_lyapunov.cpp)
+flatquad_add_test(test_robust_term LABEL fast SOURCES test_robust_term.cpp)
+if(TARGET flatquad::cvode)
+  flatquad_add_test(test_controllers LABEL fast SOURCES test_controllers.cpp LIBS flatquad::cvode)
+  flatquad_add_test(test_closed_loop LABEL fast SOURCES test_closed_loop.cpp LIBS flatquad::cvode)
+  flatquad_add_test(test_robust_closed_loop LABEL fast SOURCES test_robust_closed_loop.cpp
+    LIBS flatquad::cvode)
+endif()
+if(TARGET flatquad::muparser)
+  flatquad_add_test(test_disturbance_expression LABEL fast SOURCES test_disturbance_expression.cpp
+    LIBS flatquad::muparser)
+endif()
