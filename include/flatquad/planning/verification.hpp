@@ -1,0 +1,356 @@
+// Verification between collocation points (docs/planner.md, "Verification").
+//
+// After every solve the planner evaluates every inequality family of constraint_set.hpp on a
+// dense grid (points_per_interval points in every interval between consecutive collocation
+// points, both ends of the horizon included) and reports, per family and overall, the worst
+// violation with its time, and for obstacles the depth in metres into the constraint surface;
+// plus the smallest Euclidean clearance from the path to any nominal obstacle surface.
+//
+// Jets on the grid come from a piecewise-polynomial copy of the flat trajectory (Taylor
+// coefficients at each knot interval's midpoint, evaluated by Horner's rule), exact up to
+// rounding; distances use a fast projection onto the superellipsoid (Newton inside, Illinois
+// outside), checked against signed_distance() of obstacle.hpp by the tests.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "flatquad/core/error.hpp"
+#include "flatquad/planning/constraint_set.hpp"
+#include "flatquad/planning/flat_trajectory.hpp"
+#include "flatquad/planning/obstacle.hpp"
+#include "flatquad/planning/plan_result.hpp"
+#include "flatquad/planning/planning_problem.hpp"
+#include "flatquad/planning/point_functions.hpp"
+
+namespace flatquad {
+
+/// The flat trajectory as polynomial pieces, one per knot interval, for fast dense evaluation.
+class PiecewisePolynomialJet {
+ public:
+  explicit PiecewisePolynomialJet(const FlatTrajectory& trajectory)
+      : t0_(trajectory.t0()), duration_(trajectory.duration()) {
+    const KnotVector& kv = trajectory.knots();
+    degree_ = kv.order() - 1;
+    breaks_ = kv.breakpoints();
+    const int r = kv.order();
+    std::array<double, kMaxSplineOrder * kMaxSplineOrder> b{};
+    std::vector<double> factorial(static_cast<std::size_t>(r), 1.0);
+    for (int k = 1; k < r; ++k) factorial[static_cast<std::size_t>(k)] = factorial[static_cast<std::size_t>(k - 1)] * k;
+    for (std::size_t i = 0; i + 1 < breaks_.size(); ++i) {
+      const double m = 0.5 * (breaks_[i] + breaks_[i + 1]);
+      const double h = 0.5 * (breaks_[i + 1] - breaks_[i]);
+      const int first = basis_derivatives(kv, m, r - 1, b.data());
+      Piece piece;
+      piece.mid = m;
+      piece.half = h;
+      for (int a = 0; a < 3; ++a) {
+        const Eigen::VectorXd& alpha = trajectory.control_points(a);
+        double hk = 1.0;
+        for (int k = 0; k < r; ++k) {
+          double d = 0.0;
+          for (int j = 0; j < r; ++j) d += b[static_cast<std::size_t>(k * r + j)] * alpha[first + j];
+          piece.c[static_cast<std::size_t>(a)][static_cast<std::size_t>(k)] = d * hk / factorial[static_cast<std::size_t>(k)];
+          hk *= h;
+        }
+      }
+      pieces_.push_back(piece);
+    }
+  }
+
+  double t0() const { return t0_; }
+  double tf() const { return t0_ + duration_; }
+
+  /// Normalized time of t.
+  double to_tau(double t) const { return 2.0 * (t - t0_) / duration_ - 1.0; }
+  double to_time(double tau) const { return t0_ + 0.5 * (tau + 1.0) * duration_; }
+
+  /// Jet at normalized time tau (clamped to [-1, 1]), column k = d^k/dt^k, k = 0..4.
+  FlatJet jet_at_tau(double tau) const {
+    tau = std::clamp(tau, -1.0, 1.0);
+    std::size_t i = static_cast<std::size_t>(
+        std::upper_bound(breaks_.begin(), breaks_.end(), tau) - breaks_.begin());
+    i = std::clamp<std::size_t>(i == 0 ? 0 : i - 1, 0, pieces_.size() - 1);
+    const Piece& p = pieces_[i];
+    const double u = (tau - p.mid) / p.half;
+    const double scale = (2.0 / duration_) / p.half;  // d/dt = scale d/du
+    FlatJet J = FlatJet::Zero();
+    for (int a = 0; a < 3; ++a) {
+      // Horner with derivatives up to 4: d[k] = k-th derivative / k!
+      std::array<double, 5> d{};
+      const auto& c = p.c[static_cast<std::size_t>(a)];
+      for (int k = degree_; k >= 0; --k) {
+        for (int j = 4; j >= 1; --j) d[static_cast<std::size_t>(j)] = d[static_cast<std::size_t>(j)] * u + d[static_cast<std::size_t>(j - 1)];
+        d[0] = d[0] * u + c[static_cast<std::size_t>(k)];
+      }
+      double f = 1.0, s = 1.0;
+      for (int k = 0; k <= 4; ++k) {
+        J(a, k) = d[static_cast<std::size_t>(k)] * f * s;
+        f *= (k + 1);
+        s *= scale;
+      }
+    }
+    return J;
+  }
+
+ private:
+  struct Piece {
+    double mid = 0.0, half = 1.0;
+    std::array<std::array<double, kMaxSplineOrder>, 3> c{};
+  };
+  double t0_ = 0.0, duration_ = 1.0;
+  int degree_ = 0;
+  std::vector<double> breaks_;
+  std::vector<Piece> pieces_;
+};
+
+namespace detail {
+
+// v + mu k v^(e-1) = u for v in [0, u] (mu, k > 0, e >= 2): Newton from the right, where the
+// left side is increasing and convex, so the iterates decrease monotonically to the root.
+inline double shrink_newton(double u, double mu, double k, double e) {
+  if (u <= 0.0) return 0.0;
+  double v = std::min(u, std::pow(u / (mu * k), 1.0 / (e - 1.0)));
+  for (int it = 0; it < 100; ++it) {
+    const double p = std::pow(v, e - 2.0);
+    const double g = v + mu * k * p * v - u;
+    const double dg = 1.0 + mu * k * (e - 1.0) * p;
+    const double step = g / dg;
+    v -= step;
+    if (v < 0.0) v = 0.0;
+    if (std::abs(step) <= 1e-15 * u) break;
+  }
+  return v;
+}
+
+// Euclidean distance from an outside point (componentwise |p - c| = u, sum > level) to the
+// surface sum (v_i / a_i)^e_i = level: the KKT point v_i(mu) of the projection, with mu found by
+// the Illinois method on log(sum(mu)) = log(level) in log(mu).
+inline double fast_outside_distance(const ConstraintSurface& s, const Eigen::Vector3d& u) {
+  std::array<double, 3> k{};
+  for (int i = 0; i < 3; ++i) k[static_cast<std::size_t>(i)] = s.exponents[i] / std::pow(s.semi_axes[i], s.exponents[i]);
+  auto point = [&](double mu) {
+    Eigen::Vector3d v;
+    for (int i = 0; i < 3; ++i) v[i] = shrink_newton(u[i], mu, k[static_cast<std::size_t>(i)], s.exponents[i]);
+    return v;
+  };
+  auto residual = [&](double log_mu) {
+    const Eigen::Vector3d v = point(std::exp(log_mu));
+    return std::log(surface_sum(s, v)) - std::log(s.level);
+  };
+  // bracket: residual decreases in mu
+  double a = -30.0, b = 0.0;
+  double fa = residual(a), fb = residual(b);
+  for (int it = 0; it < 60 && fb > 0.0; ++it) {
+    a = b, fa = fb;
+    b += 2.0;
+    fb = residual(b);
+  }
+  for (int it = 0; it < 60 && fa < 0.0; ++it) {
+    b = a, fb = fa;
+    a -= 10.0;
+    fa = residual(a);
+  }
+  int side = 0;
+  double x = b;
+  for (int it = 0; it < 200; ++it) {
+    x = (a * fb - b * fa) / (fb - fa);
+    const double fx = residual(x);
+    if (std::abs(fx) < 1e-15 || std::abs(b - a) < 1e-13) break;
+    if (fx * fb > 0.0) {
+      b = x, fb = fx;
+      if (side == -1) fa *= 0.5;
+      side = -1;
+    } else {
+      a = x, fa = fx;
+      if (side == 1) fb *= 0.5;
+      side = 1;
+    }
+  }
+  return (point(std::exp(x)) - u).norm();
+}
+
+}  // namespace detail
+
+/// Signed distance [m] from p to the surface: positive outside (exact Euclidean distance, fast),
+/// negative inside (the depth of signed_distance() in obstacle.hpp).
+inline double surface_distance(const ConstraintSurface& s, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d u = (p - s.center).cwiseAbs();
+  if (detail::surface_sum(s, u) > s.level) return detail::fast_outside_distance(s, u);
+  return signed_distance(s, p);
+}
+
+/// The dense verification grid in normalized time: points_per_interval points per interval of
+/// the (sorted) collocation points, both ends included.
+inline std::vector<double> dense_grid(std::vector<double> collocation_tau, int points_per_interval) {
+  require(points_per_interval >= 1, "verify points_per_interval: expected >= 1, got " +
+                                        std::to_string(points_per_interval));
+  collocation_tau.push_back(-1.0);
+  collocation_tau.push_back(1.0);
+  std::sort(collocation_tau.begin(), collocation_tau.end());
+  collocation_tau.erase(std::unique(collocation_tau.begin(), collocation_tau.end()),
+                        collocation_tau.end());
+  std::vector<double> grid;
+  grid.reserve(collocation_tau.size() * static_cast<std::size_t>(points_per_interval) + 1);
+  for (std::size_t i = 0; i + 1 < collocation_tau.size(); ++i) {
+    const double a = collocation_tau[i], b = collocation_tau[i + 1];
+    for (int k = 0; k < points_per_interval; ++k) grid.push_back(a + (b - a) * k / points_per_interval);
+  }
+  grid.push_back(1.0);
+  return grid;
+}
+
+/// Everything the dense check finds: the report, and for refinement the grid points where each
+/// family's violation has a local maximum above the tolerance.
+struct DenseCheck {
+  VerificationReport report;
+  std::vector<std::vector<double>> violation_peaks;  ///< per family, normalized times
+  std::vector<std::vector<double>> violated;  ///< per family, every violated grid point
+};
+
+/// Evaluates every family on `grid` (normalized times) for `trajectory`.
+inline DenseCheck check_dense_grid(const PlanningProblem& problem,
+                                   const std::vector<ConstraintFamily>& families,
+                                   const FlatTrajectory& trajectory,
+                                   const std::vector<double>& grid, double tolerance,
+                                   bool report_clearance = true) {
+  DenseCheck out;
+  VerificationReport& rep = out.report;
+  rep.grid_points = static_cast<int>(grid.size());
+  rep.tolerance = tolerance;
+  out.violation_peaks.assign(families.size(), {});
+  out.violated.assign(families.size(), {});
+  const PiecewisePolynomialJet poly(trajectory);
+  const std::size_t nf = families.size(), ng = grid.size();
+  std::vector<double> violation(nf * ng, 0.0);
+  std::vector<Eigen::Vector3d> position(ng);
+  bool evaluation_failed = false;
+  for (std::size_t g = 0; g < ng; ++g) {
+    const FlatJet J = poly.jet_at_tau(grid[g]);
+    position[g] = J.col(0);
+    for (std::size_t f = 0; f < nf; ++f) {
+      const ConstraintFamily& fam = families[f];
+      double value = evaluate_point_function_on_jet(fam.function, J, problem.vehicle);
+      double lower = fam.lower, upper = fam.upper;
+      if (fam.squared) value = std::sqrt(std::max(0.0, value)), upper = std::sqrt(upper);
+      double v = std::max(lower - value, value - upper);
+      if (!std::isfinite(v)) v = std::numeric_limits<double>::infinity(), evaluation_failed = true;
+      violation[f * ng + g] = v;
+    }
+  }
+  rep.worst = ConstraintViolation{};
+  rep.per_constraint.clear();
+  for (std::size_t f = 0; f < nf; ++f) {
+    const ConstraintFamily& fam = families[f];
+    const double* v = violation.data() + f * ng;
+    std::size_t worst = 0;
+    for (std::size_t g = 1; g < ng; ++g) {
+      if (v[g] > v[worst]) worst = g;
+    }
+    ConstraintViolation cv;
+    cv.time = poly.to_time(grid[worst]);
+    cv.violation = v[worst];
+    cv.constraint = fam.name;
+    if (fam.kind != ConstraintFamilyKind::kObstacle && fam.kind != ConstraintFamilyKind::kLift) {
+      const FlatJet J = poly.jet_at_tau(grid[worst]);
+      double value = evaluate_point_function_on_jet(fam.function, J, problem.vehicle);
+      if (fam.squared) value = std::sqrt(std::max(0.0, value));
+      const double upper = fam.squared ? std::sqrt(fam.upper) : fam.upper;
+      cv.constraint += (value - upper >= fam.lower - value) ? " max" : " min";
+    }
+    if (fam.kind == ConstraintFamilyKind::kObstacle && v[worst] > 0.0) {
+      cv.depth = std::max(0.0, -surface_distance(fam.function.surface, position[worst]));
+    }
+    rep.per_constraint.push_back(cv);
+    if (cv.violation > rep.worst.violation) rep.worst = cv;
+    // violation peaks for refinement
+    for (std::size_t g = 0; g < ng; ++g) {
+      if (!(v[g] > tolerance)) continue;
+      out.violated[f].push_back(grid[g]);
+      const bool left_ok = g == 0 || v[g] >= v[g - 1];
+      const bool right_ok = g + 1 == ng || v[g] > v[g + 1];
+      if (left_ok && right_ok) out.violation_peaks[f].push_back(grid[g]);
+    }
+  }
+  rep.passed = !evaluation_failed && !(rep.worst.violation > tolerance);
+  // clearance to the nominal surfaces: exact distance around the best grid candidates of the
+  // first-order estimate L / |grad L|, refined by a parabola through three grid neighbours
+  if (report_clearance) {
+    for (std::size_t i = 0; i < problem.obstacles.size(); ++i) {
+      const ConstraintSurface s = nominal_surface(problem.obstacles[i]);
+      std::vector<double> proxy(ng);
+      for (std::size_t g = 0; g < ng; ++g) {
+        const Eigen::Vector3d d = position[g] - s.center;
+        double sum = 0.0, grad2 = 0.0;
+        for (int a = 0; a < 3; ++a) {
+          const double x = std::abs(d[a]) / s.semi_axes[a];
+          const double xp = std::pow(x, s.exponents[a]);
+          sum += xp;
+          const double gr = x > 0.0 ? s.exponents[a] * xp / (x * s.semi_axes[a]) : 0.0;
+          grad2 += gr * gr;
+        }
+        proxy[g] = grad2 > 0.0 ? (sum - s.level) / std::sqrt(grad2) : -kUnbounded;
+      }
+      // the two best local minima of the proxy
+      std::vector<std::size_t> minima;
+      for (std::size_t g = 0; g < ng; ++g) {
+        const bool left_ok = g == 0 || proxy[g] <= proxy[g - 1];
+        const bool right_ok = g + 1 == ng || proxy[g] < proxy[g + 1];
+        if (left_ok && right_ok) minima.push_back(g);
+      }
+      std::sort(minima.begin(), minima.end(),
+                [&proxy](std::size_t a, std::size_t b) { return proxy[a] < proxy[b]; });
+      if (minima.size() > 2) minima.resize(2);
+      const std::string name =
+          problem.obstacles[i].name.empty() ? "obstacle " + std::to_string(i + 1) : problem.obstacles[i].name;
+      for (std::size_t g : minima) {
+        const std::size_t lo = g == 0 ? 0 : g - 1, hi = std::min(ng - 1, g + 1);
+        double best = kUnbounded, best_tau = grid[g];
+        std::array<double, 3> d{};
+        std::array<double, 3> taus{grid[lo], grid[g], grid[hi]};
+        for (int k = 0; k < 3; ++k) {
+          const std::size_t idx = k == 0 ? lo : (k == 1 ? g : hi);
+          d[static_cast<std::size_t>(k)] = surface_distance(s, position[idx]);
+          if (d[static_cast<std::size_t>(k)] < best) best = d[static_cast<std::size_t>(k)], best_tau = taus[static_cast<std::size_t>(k)];
+        }
+        // parabola through the three samples (when they bracket a minimum)
+        if (lo < g && g < hi && d[1] <= d[0] && d[1] <= d[2]) {
+          const double h1 = taus[1] - taus[0], h2 = taus[2] - taus[1];
+          const double s1 = (d[1] - d[0]) / h1, s2 = (d[2] - d[1]) / h2;
+          const double curvature = (s2 - s1) / (0.5 * (h1 + h2));
+          if (curvature > 0.0) {
+            // d'(t) is linear through s1 at the first midpoint and s2 at the second
+            const double tau_min =
+                std::clamp(0.5 * (taus[0] + taus[1]) - s1 / curvature, taus[0], taus[2]);
+            const double dm = surface_distance(s, poly.jet_at_tau(tau_min).col(0));
+            if (dm < best) best = dm, best_tau = tau_min;
+          }
+        }
+        if (best < rep.min_obstacle_clearance) {
+          rep.min_obstacle_clearance = best;
+          rep.closest_obstacle = name;
+          rep.closest_obstacle_time = poly.to_time(best_tau);
+        }
+      }
+    }
+  }
+  return out;
+}
+
+/// Dense-grid verification of a trajectory against every constraint of `problem`, with the
+/// collocation points given as normalized times (docs/planner.md, "Verification").
+inline VerificationReport verify_trajectory(const PlanningProblem& problem,
+                                            const FlatTrajectory& trajectory,
+                                            const std::vector<double>& collocation_tau) {
+  const std::vector<ConstraintFamily> families = constraint_families(problem);
+  const std::vector<double> grid = dense_grid(collocation_tau, problem.verify.points_per_interval);
+  return check_dense_grid(problem, families, trajectory, grid, problem.verify.tolerance).report;
+}
+
+}  // namespace flatquad
