@@ -117,7 +117,7 @@ TEST(Controllers, AllFourTrackFromZeroErrorToIntegratorTolerance) {
 }
 
 /// e(0) of FB from an initial state, computed here from the definitions: measured e, e', and
-/// e'', e''' through the quasi-static map with v3, v3' of (B3), (B5).
+/// e'', e''' through the quasi-static map with v3, v3' of (V3), (V5).
 TrackingError fb_initial_error(const FeedbackGains& K, const State& X, const FlatJet& Fd,
                                double g) {
   const double e3 = X[kZ] - Fd(2, 0), e3d = X[kVz] - Fd(2, 1);
@@ -243,7 +243,7 @@ TEST(Controllers, SmoothRobustLoopReproducesTheRobustLinearErrorModel) {
       EXPECT_NEAR(c0.error[3], q.x3 - F0(0, 3), 1e-12);
       EXPECT_NEAR(c0.error[6], q.y2 - F0(1, 2), 1e-12);
       EXPECT_NEAR(c0.error[7], q.y3 - F0(1, 3), 1e-12);
-      // and v3bar' satisfies (B5) with the model v_r3' of the independent model above:
+      // and v3bar' satisfies (V5) with the model v_r3' of the independent model above:
       const Eigen::Matrix<double, 10, 10> H = error_matrix(o.gains);
       const Eigen::Matrix<double, 10, 3> J = robust_input_matrix();
       TrackingError e0 = c0.error;
@@ -319,7 +319,7 @@ TEST(Controllers, FeedbackInversionEqualsTheExplicitCorrectedFormulas) {
                          h_ph;
     EXPECT_NEAR(out.u[2] * vehicle.arm_length / vehicle.inertia_x, ph_dd, 1e-8 * (1 + std::abs(ph_dd)));
     EXPECT_NEAR(out.u[0], vehicle.mass * w / (std::cos(th) * std::cos(ph)), 1e-10 * out.u[0]);
-    // (B3), (B5), (B6) with the gains
+    // (V3), (V5), (V6) with the gains
     const double e3 = X[kZ] - Fd(2, 0), e3d = X[kVz] - Fd(2, 1);
     EXPECT_NEAR(v3, Fd(2, 2) - K.z[1] * e3d - K.z[0] * e3, 1e-12);
   }

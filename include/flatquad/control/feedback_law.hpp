@@ -4,20 +4,20 @@
 // With e = (e1, e1', e1'', e1''', e2, e2', e2'', e2''', e3, e3') and the feedforward terms
 // f = (F1d'''', F2d'''', F3d''):
 //
-//   v1 = F1d'''' - K14 e1''' - K13 e1'' - K12 e1' - K11 e1                            (B1) (49)
-//   v2 = F2d'''' - K24 e2''' - K23 e2'' - K22 e2' - K21 e2                            (B2) (50)
-//   v3 = F3d''   - K32 e3'  - K31 e3                                                  (B3) (51)
+//   v1 = F1d'''' - K14 e1''' - K13 e1'' - K12 e1' - K11 e1                            (V1) (49)
+//   v2 = F2d'''' - K24 e2''' - K23 e2'' - K22 e2' - K21 e2                            (V2) (50)
+//   v3 = F3d''   - K32 e3'  - K31 e3                                                  (V3) (51)
 //
 // and with the robust term, vbar = v + v_r (72). Applying vbar makes x'''' = vbar1,
 // y'''' = vbar2 and z'' = vbar3, i.e. the error model
 //
-//   e' = H e + J v_r                                                                  (B4) (73)
+//   e' = H e + J v_r                                                                  (V4) (73)
 //
 // (H of (54) with -K in the last rows, ERRATA item 13; J of (70), ERRATA item 15). The vertical
-// channel's e3'' and e3''' are not measured; along (B4) they are (ERRATA items 10, 11)
+// channel's e3'' and e3''' are not measured; along (V4) they are (ERRATA items 10, 11)
 //
-//   e3''  = vbar3 - F3d'',         vbar3'  = F3d''' - K32 e3''  - K31 e3'  + v_r3'      (B5) (98)
-//   e3''' = vbar3' - F3d''',       vbar3'' = F3d'''' - K32 e3''' - K31 e3'' + v_r3''    (B6) (99)
+//   e3''  = vbar3 - F3d'',         vbar3'  = F3d''' - K32 e3''  - K31 e3'  + v_r3'      (V5) (98)
+//   e3''' = vbar3' - F3d''',       vbar3'' = F3d'''' - K32 e3''' - K31 e3'' + v_r3''    (V6) (99)
 #pragma once
 
 #include <array>
@@ -30,7 +30,7 @@ namespace flatquad {
 /// Reference jet the controllers read: column k = k-th derivative of (x, y, z), k = 0..6.
 using ReferenceJet = FlatJetN<6>;
 
-/// (B1)-(B3): v from the error e (10 entries) and the feedforward terms f. Templated on the
+/// (V1)-(V3): v from the error e (10 entries) and the feedforward terms f. Templated on the
 /// scalar so it also runs on TimeJet numbers (derivatives along the error model).
 template <class S>
 std::array<S, 3> linear_feedback(const FeedbackGains& K, const std::array<S, 10>& e,
@@ -42,7 +42,7 @@ std::array<S, 3> linear_feedback(const FeedbackGains& K, const std::array<S, 10>
   return v;
 }
 
-/// (B4): e' = H e + J v_r, written out (shift within each axis, -K e + v_r in the last row).
+/// (V4): e' = H e + J v_r, written out (shift within each axis, -K e + v_r in the last row).
 template <class S>
 std::array<S, 10> error_model_rate(const FeedbackGains& K, const std::array<S, 10>& e,
                                    const std::array<S, 3>& v_r) {
@@ -60,18 +60,18 @@ std::array<S, 10> error_model_rate(const FeedbackGains& K, const std::array<S, 1
   return r;
 }
 
-/// The vertical channel: (B3), (B5), (B6) from the measured z, z' and the reference jet Fd.
+/// The vertical channel: (V3), (V5), (V6) from the measured z, z' and the reference jet Fd.
 struct VerticalChannel {
   double e3 = 0.0, e3_dot = 0.0;  ///< measured error and its rate [m, m/s]
-  double v3 = 0.0;                ///< nominal (B3) [m/s^2]
+  double v3 = 0.0;                ///< nominal (V3) [m/s^2]
   double v3_bar = 0.0;            ///< v3 + v_r3 [m/s^2]
-  double e3_ddot = 0.0;           ///< model-based e3'' (B5) [m/s^2]
-  double v3_bar_dot = 0.0;        ///< (B5) [m/s^3]
-  double e3_dddot = 0.0;          ///< model-based e3''' (B6) [m/s^3]
-  double v3_bar_ddot = 0.0;       ///< (B6) [m/s^4]
+  double e3_ddot = 0.0;           ///< model-based e3'' (V5) [m/s^2]
+  double v3_bar_dot = 0.0;        ///< (V5) [m/s^3]
+  double e3_dddot = 0.0;          ///< model-based e3''' (V6) [m/s^3]
+  double v3_bar_ddot = 0.0;       ///< (V6) [m/s^4]
 };
 
-/// (B3), (B5), (B6) given v_r3 and its derivatives (zero for FB, FF).
+/// (V3), (V5), (V6) given v_r3 and its derivatives (zero for FB, FF).
 inline VerticalChannel vertical_channel(const FeedbackGains& K, double z, double z_dot,
                                         const ReferenceJet& Fd, double v_r3, double v_r3_dot,
                                         double v_r3_ddot) {

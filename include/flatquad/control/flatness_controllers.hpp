@@ -4,9 +4,9 @@
 // docs/controllers.md states every law with its equation numbers.
 //
 // One step, given the measured state X and the reference jet Fd (derivatives 0..6):
-//  1. vertical channel (B3), (B5), (B6): v3bar, v3bar', v3bar'' from (z, z') and the model;
+//  1. vertical channel (V3), (V5), (V6): v3bar, v3bar', v3bar'' from (z, z') and the model;
 //  2. x'', x''', y'', y''' reconstructed from X (tracking_error.hpp), the error e;
-//  3. v = (v1, v2, v3) (B1)-(B3); robust: v_r (R1)-(R5), vbar = v + v_r;
+//  3. v = (v1, v2, v3) (V1)-(V3); robust: v_r (R1)-(R5), vbar = v + v_r;
 //  4. inversion: the exact flat formulas (F3), (F6)-(F8) evaluated on the jet
 //       FB:  (x'', x''', vbar1; y'', y''', vbar2; vbar3, vbar3', vbar3'')   x'', y'' .. from X
 //       FF:  (F1d'', F1d''', vbar1; F2d'', F2d''', vbar2; vbar3, vbar3', vbar3'')
@@ -224,7 +224,7 @@ class FlatnessController {
       out.status = ControlStatus::kAlgebraicLoopNotConverged;
       return false;
     }
-    // Errors at the converged w (the last residual call), then v_r3'' (R3) along (B4).
+    // Errors at the converged w (the last residual call), then v_r3'' (R3) along (V4).
     double v_r3_ddot = 0.0;
     if (exact) v_r3_ddot = robust_->along_error_model(e, f, f_dot, f_ddot, 2).v_r_ddot[2];
     c = vertical_channel(K, X[kZ], X[kVz], Fd, w[0], exact ? w[1] : 0.0, v_r3_ddot);

@@ -3,9 +3,9 @@
 // check that rejects gains whose error dynamics are not asymptotically stable.
 //
 // For an axis with gains (K_1, ..., K_n) the error obeys
-//   e^(n) + K_n e^(n-1) + ... + K_2 e' + K_1 e = 0,                                  (C1)
+//   e^(n) + K_n e^(n-1) + ... + K_2 e' + K_1 e = 0,                                  (K1)
 // i.e. e_vec' = H e_vec with the companion matrix
-//   H = [0 1 0 ...; ...; 0 ... 0 1; -K_1 -K_2 ... -K_n]                            (C2)
+//   H = [0 1 0 ...; ...; 0 ... 0 1; -K_1 -K_2 ... -K_n]                            (K2)
 // (the paper's (54) prints +K in the last row, ERRATA item 13). n = 4 for x, y and n = 2 for z.
 #pragma once
 
@@ -24,7 +24,7 @@
 
 namespace flatquad {
 
-/// Companion matrix (C2) of gains (K_1, ..., K_N), lowest order first.
+/// Companion matrix (K2) of gains (K_1, ..., K_N), lowest order first.
 template <std::size_t N>
 Eigen::Matrix<double, int(N), int(N)> companion_matrix(const std::array<double, N>& gains) {
   constexpr int n = int(N);
@@ -34,7 +34,7 @@ Eigen::Matrix<double, int(N), int(N)> companion_matrix(const std::array<double, 
   return H;
 }
 
-/// Roots of s^N + K_N s^(N-1) + ... + K_1 (the closed-loop poles of (C1)).
+/// Roots of s^N + K_N s^(N-1) + ... + K_1 (the closed-loop poles of (K1)).
 template <std::size_t N>
 std::array<std::complex<double>, N> gains_to_poles(const std::array<double, N>& gains) {
   const auto H = companion_matrix(gains);

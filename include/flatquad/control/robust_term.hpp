@@ -14,7 +14,7 @@
 //   smooth:               s(xi) = xi / sqrt(||xi||^2 + epsilon^2) (C-infinity)        (R5)
 //
 // v_r' and v_r'' (needed for v3bar', v3bar'', ERRATA item 21) are the derivatives of (R1)-(R5)
-// along e' = H e + J v_r (B4) with v = f - K e, f = (F1d'''', F2d'''', F3d''), computed by
+// along e' = H e + J v_r (V4) with v = f - K e, f = (F1d'''', F2d'''', F3d''), computed by
 // evaluating the same template on TimeJet numbers. In the per-axis form v_r3 depends on the z
 // errors only, so only F3d up to the 4th derivative is needed; the vector form needs F_d^(5) and
 // F_d^(6) as well.
@@ -50,7 +50,7 @@ inline void validate_robust_options(const RobustOptions& o) {
           "robust.Q: expected a positive scale of the identity, got " + std::to_string(o.q_scale));
 }
 
-/// v_r, its derivatives along (B4), xi and the nominal v, all per axis (x, y, z).
+/// v_r, its derivatives along (V4), xi and the nominal v, all per axis (x, y, z).
 struct RobustTermValue {
   Eigen::Vector3d v_r = Eigen::Vector3d::Zero();
   Eigen::Vector3d v_r_dot = Eigen::Vector3d::Zero();
@@ -127,7 +127,7 @@ class RobustTerm {
     return v_r;
   }
 
-  /// v_r and, for order >= 1, 2, its first and second derivatives along the error model (B4),
+  /// v_r and, for order >= 1, 2, its first and second derivatives along the error model (V4),
   /// from the error e and the feedforward jets f, f', f'' (f = (F1d'''', F2d'''', F3d'')).
   RobustTermValue along_error_model(const TrackingError& e, const Eigen::Vector3d& f,
                                     const Eigen::Vector3d& f_dot, const Eigen::Vector3d& f_ddot,
