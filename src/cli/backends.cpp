@@ -2,19 +2,15 @@
 #include "backends.hpp"
 
 #include "flatquad/control/trajectory_tracker.hpp"
+#include "flatquad/planning/planner.hpp"
 #include "flatquad/simulation/disturbance_expression.hpp"
 
 namespace flatquad::cli {
 
-PlanResult run_planner(const PlanningProblem& problem) {
-  PlanResult r;
-  r.status = PlanStatus::kSolverFailed;
-  r.method = problem.method == PlanningMethod::kFlat ? "flat" : "full_collocation";
-  r.message = "the planner is not part of this build";
-  r.solve.status = nlp::SolveStatus::kInternalError;
-  r.solve.solver = problem.solver.name;
-  r.solve.message = r.message;
-  return r;
+PlanResult run_planner(const PlanningProblem& problem, const PlannerLog& log) {
+  PlannerOptions options;
+  options.log = log;
+  return plan(problem, options);
 }
 
 SimulationResult run_tracking(const TrackSpec& track, ControllerKind kind,

@@ -2,6 +2,9 @@
 // (planning/planner.hpp) and the closed-loop simulation (simulation/closed_loop.hpp).
 #pragma once
 
+#include <functional>
+#include <string>
+
 #include "flatquad/control/controller_options.hpp"
 #include "flatquad/planning/flat_trajectory.hpp"
 #include "flatquad/planning/plan_result.hpp"
@@ -10,9 +13,12 @@
 
 namespace flatquad::cli {
 
-/// Runs the planner on the problem. Solver trouble is in the returned status; throws
-/// flatquad::Error when the problem is rejected as invalid.
-PlanResult run_planner(const PlanningProblem& problem);
+/// Receives one line per solve (progress), when set.
+using PlannerLog = std::function<void(const std::string&)>;
+
+/// Runs the planner on the problem. Everything that goes wrong is in the returned status
+/// (kInvalidProblem for a problem the planner rejects).
+PlanResult run_planner(const PlanningProblem& problem, const PlannerLog& log = {});
 
 /// Simulates controller `kind` tracking `reference` on the plant of `track`
 /// (docs/controllers.md). Failures during the run are in the result; throws flatquad::Error for

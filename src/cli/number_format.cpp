@@ -3,6 +3,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 
 namespace flatquad::cli {
 
@@ -25,6 +26,12 @@ std::string format_number(double v) {
   std::string s;
   append_number(s, v);
   return s;
+}
+
+std::string format_short(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.4g", v);
+  return buffer;
 }
 
 std::string json_quote(const std::string& s) {

@@ -13,6 +13,8 @@ namespace flatquad::cli {
 /// Shortest round-trip decimal form of v ("nan", "inf", "-inf" when not finite).
 std::string format_number(double v);
 void append_number(std::string& out, double v);
+/// Four significant digits, for messages meant to be read ("2.939", "0.01018", "1.2e+05").
+std::string format_short(double v);
 
 /// A minimal pretty-printing JSON writer: objects and arrays nest; numbers round-trip.
 class JsonWriter {

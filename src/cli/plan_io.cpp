@@ -56,6 +56,12 @@ std::string trim(const std::string& s) {
 
 }  // namespace
 
+std::string status_with_message(const std::string& status, const std::string& message) {
+  if (message.empty()) return status;
+  if (message.compare(0, status.size(), status) == 0) return message;
+  return status + ": " + message;
+}
+
 std::string cost_name(const CostSpec& cost) {
   switch (cost.kind) {
     case CostKind::kMinDerivative:
@@ -372,7 +378,7 @@ std::string plan_report_text(const Scenario& scenario, const PlanResult& r,
     s += "  " + label + std::string(label.size() < 14 ? 14 - label.size() : 1, ' ') + text + "\n";
   };
   s += "flatquad-plan: " + scenario.name + " (" + scenario.file + ")\n";
-  row("status", to_string(r.status) + (r.message.empty() ? "" : ": " + r.message));
+  row("status", status_with_message(to_string(r.status), r.message));
   row("method", r.method + ", cost " + info.cost);
   row("solver", (r.solve.solver.empty() ? info.solver : r.solve.solver) + ": " +
                     nlp::to_string(r.solve.status) +

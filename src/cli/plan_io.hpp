@@ -82,6 +82,9 @@ struct LoadedPlan {
 /// format, missing keys, a failed plan, inconsistent spline data.
 LoadedPlan read_plan_file(const std::string& path);
 
+/// "status: message", without repeating the status when the message already starts with it.
+std::string status_with_message(const std::string& status, const std::string& message);
+
 /// Lower-case words of a cost: "min_jerk", "min_snap", "min_acceleration", "min_time",
 /// "min_effort".
 std::string cost_name(const CostSpec& cost);

@@ -47,6 +47,8 @@ int run(int argc, char** argv) {
   app.add_flag("--save-failed", save_failed,
                "when planning fails, write the solver's last iterate to <output stem>.failed.csv");
   app.add_flag("-q,--quiet", quiet, "print nothing on success");
+  bool verbose = false;
+  app.add_flag("-v,--verbose", verbose, "print the planner's progress (one line per solve) on stderr");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -86,7 +88,9 @@ int run(int argc, char** argv) {
 
   PlanResult result;
   try {
-    result = cli::run_planner(scenario.problem);
+    cli::PlannerLog log;
+    if (verbose) log = [](const std::string& line) { std::cerr << "flatquad-plan: " << line << "\n"; };
+    result = cli::run_planner(scenario.problem, log);
   } catch (const flatquad::Error& e) {
     cli::print_error(scenario.file + ": the planner rejected the problem: " + e.what());
     return cli::kExitBadInput;
@@ -116,9 +120,13 @@ int run(int argc, char** argv) {
       info.csv_path = output;
       info.csv_rows = static_cast<int>(cli::sample_times(t0, tf, rate).size());
       cli::write_file_atomically(output, csv);
-    } else if (!usable && save_failed && sample && result.horizon > 0.0) {
+    } else if (!usable && save_failed && !result.trajectory.knots().knots().empty()) {
+      // The last iterate is kept in `trajectory` for diagnosis even when has_trajectory is false.
+      const flatquad::FlatTrajectory last = result.trajectory;
       const std::string path = failed_path(output);
-      cli::write_file_atomically(path, cli::plan_csv(sample, t0, tf, scenario.problem.vehicle, rate));
+      cli::write_file_atomically(
+          path, cli::plan_csv([&last](double t) { return last.jet<4>(t); }, last.t0(), last.tf(),
+                              scenario.problem.vehicle, rate));
       cli::print_warning("the solver's last iterate (NOT a valid plan) is in " + path);
     }
     if (!summary.empty()) {
@@ -133,22 +141,24 @@ int run(int argc, char** argv) {
   if (result.status == PlanStatus::kUnverified) {
     cli::print_warning("UNVERIFIED PLAN: " + result.verification.worst.constraint +
                        " is violated between collocation points at t = " +
-                       cli::format_number(result.verification.worst.time) + " s (" +
-                       cli::format_number(result.verification.worst.depth) +
-                       " m deep); written because verify.on_violation is warn");
+                       cli::format_short(result.verification.worst.time) + " s by " +
+                       cli::format_short(result.verification.worst.violation) + " (" +
+                       cli::format_short(result.verification.worst.depth) +
+                       " m deep); written anyway because verify.on_violation is warn");
   }
   if (!usable) {
-    std::string why = std::string(to_string(result.status));
-    if (result.status == PlanStatus::kVerificationFailed) {
+    std::string why = to_string(result.status);
+    if (!result.message.empty()) {
+      why = cli::status_with_message(why, result.message);
+    } else if (result.status == PlanStatus::kVerificationFailed) {
       why += ": " + result.verification.worst.constraint + " violated at t = " +
-             cli::format_number(result.verification.worst.time) + " s by " +
-             cli::format_number(result.verification.worst.violation) + " (" +
-             cli::format_number(result.verification.worst.depth) + " m deep)";
+             cli::format_short(result.verification.worst.time) + " s by " +
+             cli::format_short(result.verification.worst.violation) + " (" +
+             cli::format_short(result.verification.worst.depth) + " m deep)";
     } else {
       why += ": " + std::string(flatquad::nlp::to_string(result.solve.status)) +
              (result.solve.message.empty() ? "" : " (" + result.solve.message + ")");
     }
-    if (!result.message.empty()) why += "; " + result.message;
     cli::print_error(scenario.file + ": planning failed: " + why);
   }
   return exit_code;

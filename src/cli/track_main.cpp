@@ -124,6 +124,8 @@ int run(int argc, char** argv) {
   app.add_option("--solver", solver, "override plan.solver.name when planning in-process")
       ->check(CLI::IsMember({"ipopt", "nlopt"}));
   app.add_flag("-q,--quiet", quiet, "print nothing on success");
+  bool verbose = false;
+  app.add_flag("-v,--verbose", verbose, "print the planner's progress (one line per solve) on stderr");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -165,7 +167,11 @@ int run(int argc, char** argv) {
   bool have_planned = false;
   if (plan_file.empty()) {
     try {
-      planned = cli::run_planner(scenario.problem);
+      cli::PlannerLog log;
+      if (verbose) {
+        log = [](const std::string& line) { std::cerr << "flatquad-track: " << line << "\n"; };
+      }
+      planned = cli::run_planner(scenario.problem, log);
     } catch (const flatquad::Error& e) {
       cli::print_error(scenario.file + ": the planner rejected the problem: " + e.what());
       return cli::kExitBadInput;
@@ -180,9 +186,9 @@ int run(int argc, char** argv) {
                         planned.status == PlanStatus::kUnverified;
     if (!usable || !planned.has_trajectory) {
       std::cout << cli::plan_report_text(scenario, planned, plan_info);
-      cli::print_error(scenario.file + ": planning failed (" + to_string(planned.status) +
-                       (planned.message.empty() ? "" : ": " + planned.message) +
-                       "); nothing to track");
+      cli::print_error(scenario.file + ": planning failed: " +
+                       cli::status_with_message(to_string(planned.status), planned.message) +
+                       "; nothing to track");
       return cli::kExitFailure;
     }
     if (planned.status == PlanStatus::kUnverified) {

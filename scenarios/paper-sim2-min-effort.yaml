@@ -1,0 +1,59 @@
+# The paper's Simulation 2, minimum control effort trajectory (118), with its worst-case tracking
+# experiment (Sec. 7.2, Fig. 15).
+#
+# Planning: Simulation 1's problem (same room, obstacles, boundary states, fixed 5 s horizon,
+# spline N = 1, r = 12, s = 11, 25 CGL points) with the cost
+#   J = integral of (w1 u1^2 + w2 u2^2 + w3 u3^2) dt, (w1, w2, w3) = (4, 1, 1),
+# u from the exact flatness map. On the fixed horizon it is well posed as it stands, so no bounds
+# beyond the paper's are added (the minimum-time scenario needs some; see paper-sim2-min-time.yaml).
+#
+# Tracking, the paper's "worst case" (after Mallavalli and Fekih): a 50 % error in the arm length,
+# measurement noise and the periodic wind (119)-(120), with the larger gains printed in Sec. 7.2.
+# Values the paper does not give, chosen here (the same as paper-sim2-min-time.yaml):
+#   - (119)-(120) are read literally in the model (63)-(67), where d_x, d_y, d_z are forces [N]
+#     and d_theta, d_phi forces at the arm [N] (ERRATA item 25): d_x = d_y = d_z =
+#     0.01 (10 + 5 sin(2 pi t)) N, d_theta = d_phi = 0.1 (10 + 5 sin(2 pi t)) N, an angular
+#     acceleration (l/Iy) d_theta of 100 to 150 rad/s^2 the feedback must reject.
+#   - alpha = 0.5, the bound the controllers assume, equal to the true error of 50 %.
+#   - beta = 1: the matched part of the wind is d/M <= 0.3 m/s^2, so beta = 1 bounds it with a
+#     margin of 3 (ERRATA item 22: the full Lyapunov bound would need beta in the hundreds).
+#   - noise: sigma = 1 mm in position, 1 cm/s in velocity, 0.1 deg in attitude and 0.5 deg/s in
+#     the body rates (typical of motion capture indoors), held at 1 kHz, seed 1.
+#   - epsilon = 0.1 and Q = I as in Simulation 1.
+name: paper-simulation-2-min-effort
+vehicle: {mass: 0.5, inertia: [0.002, 0.002, 0.004], arm_length: 0.2, gravity: 9.81}
+plan:
+  horizon: 5.0
+  cost: min_effort
+  effort_weights: [4, 1, 1]                          # (118), the weights of Chamseddine et al.
+  spline: {intervals: 1, order: 12, smoothness: 11}
+  collocation: {points: 25, nodes: chebyshev_gauss_lobatto}
+  start: {position: [0, 0, 0], velocity: [0, 0, 0], attitude_deg: [0, 0], rates_deg: [0, 0]}
+  goal:  {position: [5, 11, 0], velocity: [0, 0, 0], attitude_deg: [0, 0], rates_deg: [0, 0]}
+  bounds:
+    position: {min: [0, 0, 0], max: [10, 15, 10]}
+    attitude_deg: {min: [-90, -90], max: [90, 90]}
+  obstacles:
+    - {name: "block 1 (105)", center: [2, 7, 5], semi_axes: [2, 1, 5], exponents: [10, 10, 10]}
+    - {name: "block 2 (106)", center: [8, 7, 5], semi_axes: [2, 1, 5], exponents: [10, 10, 10]}
+    - {name: "block 3 (107)", center: [7, 3, 5], semi_axes: [2, 1, 5], exponents: [10, 10, 10]}
+    - {name: "cylinder 1 (108)", center: [2, 3, 5], semi_axes: [0.9, 0.9, 5], exponents: [2, 2, 10]}
+    - {name: "cylinder 2 (109)", center: [5, 9, 5], semi_axes: [0.9, 0.9, 5], exponents: [2, 2, 10]}
+    - {name: "cylinder 3 (110)", center: [3, 10, 5], semi_axes: [0.9, 0.9, 5], exponents: [2, 2, 10]}
+  safety_margin: {value: 0.1, kind: level_set}
+  solver: {name: ipopt, tolerance: 1.0e-8, max_iterations: 1000}
+  verify: {points_per_interval: 100, refine: true, on_violation: fail}
+track:
+  controllers: [fb, ff, rfb, rff]
+  gains: {x: [10000, 4000, 500, 40], y: [10000, 4000, 500, 40], z: [100, 20]}   # Sec. 7.2
+  robust: {alpha: 0.5, beta: 1.0, epsilon: 0.1, Q: identity, form: per_axis, saturation: boundary_layer}
+  plant:
+    arm_length_error: 0.5
+    disturbances:
+      x: "0.01*(10+5*sin(2*pi*t))"        # (119), N
+      y: "0.01*(10+5*sin(2*pi*t))"
+      z: "0.01*(10+5*sin(2*pi*t))"
+      theta: "0.1*(10+5*sin(2*pi*t))"     # (120), N at the arm
+      phi: "0.1*(10+5*sin(2*pi*t))"
+    noise: {position: 0.001, velocity: 0.01, attitude_deg: 0.1, rates_deg: 0.5, seed: 1, rate: 1000}
+  integrator: {rtol: 1.0e-8, atol: 1.0e-10, output_rate: 100, control_rate: continuous}
