@@ -55,6 +55,9 @@ if(TARGET NLopt::nlopt)
   add_library(flatquad::nlopt ALIAS flatquad_nlopt)
   set_target_properties(flatquad_nlopt PROPERTIES EXPORT_NAME nlopt)
   target_link_libraries(flatquad_nlopt INTERFACE flatquad NLopt::nlopt)
+  # solvers/solve.hpp compiles the NLopt branch only for targets that link NLopt (nlopt.h is on
+  # the default include path, so __has_include cannot tell).
+  target_compile_definitions(flatquad_nlopt INTERFACE FLATQUAD_HAVE_NLOPT=1)
   list(APPEND FLATQUAD_COMPONENTS nlopt)
 endif()
 if(TARGET SUNDIALS::cvode_shared)

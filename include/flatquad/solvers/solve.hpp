@@ -15,8 +15,11 @@
 #define FLATQUAD_HAVE_IPOPT 1
 #endif
 
-// ---- NLopt backend: add `#include "flatquad/solvers/nlopt_solver.hpp"` under a
-// __has_include(<nlopt.h>) guard here, defining FLATQUAD_HAVE_NLOPT, and the branch below.
+// NLopt: the flatquad::nlopt target defines FLATQUAD_HAVE_NLOPT (nlopt.h lives on the default
+// include path, so its presence does not mean the target links it).
+#ifdef FLATQUAD_HAVE_NLOPT
+#include "flatquad/solvers/nlopt_solver.hpp"
+#endif
 
 namespace flatquad {
 
@@ -28,8 +31,11 @@ inline nlp::SolveResult solve(nlp::Problem& problem, const nlp::SolverOptions& o
     return solve_with_ipopt(problem, options, warm);
 #endif
   }
-  // ---- "nlopt" branch goes here:
-  //   if (options.name == "nlopt") { return solve_with_nlopt(problem, options, warm); }
+  if (options.name == "nlopt") {
+#ifdef FLATQUAD_HAVE_NLOPT
+    return solve_with_nlopt(problem, options, warm);
+#endif
+  }
   nlp::SolveResult result;
   result.solver = options.name;
   result.status = nlp::SolveStatus::kInvalidProblem;
