@@ -192,11 +192,41 @@ TEST(NloptSolver, WarmStartFromTheOptimumConvergesAtOnce) {
   EXPECT_NE(bad.message.find("expected x of size 4, got 3"), std::string::npos) << bad.message;
 }
 
+TEST(NloptSolver, BadlyScaledConstraintsGiveTheSameOptimum) {
+  // HS71 with both constraints multiplied by 1e6 (gradients of 1e7, as an exponent-10 obstacle
+  // level set has far away): the same optimum, with the constraint tolerance in the problem's
+  // units (1e6 * 1e-8 here).
+  constexpr double kFactor = 1e6;
+  class Scaled : public Hs071 {
+   public:
+    void bounds(double* xl, double* xu, double* gl, double* gu) const override {
+      Hs071::bounds(xl, xu, gl, gu);
+      for (int i = 0; i < 2; ++i) gl[i] *= kFactor, gu[i] *= kFactor;
+    }
+    bool constraints(const double* x, bool n, double* g) override {
+      Hs071::constraints(x, n, g);
+      for (int i = 0; i < 2; ++i) g[i] *= kFactor;
+      return true;
+    }
+    bool jacobian(const double* x, bool n, double* v) override {
+      Hs071::jacobian(x, n, v);
+      for (int k = 0; k < 8; ++k) v[k] *= kFactor;
+      return true;
+    }
+  } problem;
+  nlp::SolverOptions o = nlopt_options("slsqp");
+  o.constraint_tolerance = 1e-8 * kFactor;
+  const nlp::SolveResult r = solve_with_nlopt(problem, o);
+  ASSERT_TRUE(nlp::succeeded(r.status)) << r.message;
+  EXPECT_NEAR(r.objective, Hs071::kOptimum, 1e-6 * Hs071::kOptimum);
+  EXPECT_LT((r.x.head<4>() - Hs071::optimum()).cwiseAbs().maxCoeff(), 1e-4);
+}
+
 TEST(NloptSolver, CallbacksDoNotAllocate) {
   // The C++ allocation count at every evaluation. Between the first and the last evaluation inside
   // nlopt_optimize it must not change (NLopt itself allocates with malloc, not counted here).
   // After nlopt_optimize the adapter evaluates the objective and the constraints once more (for
-  // the reported objective and max_violation(), which allocate), so those two are excluded.
+  // the reported objective and max_violation(), which allocate); those two are excluded.
   class Recording : public Hs071 {
    public:
     std::array<long, 4096> marks{};
@@ -227,8 +257,8 @@ TEST(NloptSolver, CallbacksDoNotAllocate) {
     ASSERT_TRUE(nlp::succeeded(r.status)) << r.message;
     ASSERT_GT(problem.count, 10u);
     ASSERT_LT(problem.count, problem.marks.size());
-    const std::size_t last_inside = problem.count - 3;
-    EXPECT_EQ(problem.marks[last_inside] - problem.marks[0], 0) << algorithm;
+    const std::size_t first_inside = 0, last_inside = problem.count - 3;
+    EXPECT_EQ(problem.marks[last_inside] - problem.marks[first_inside], 0) << algorithm;
     // and the check can see allocations: the evaluations after the solve come after some
     EXPECT_GT(problem.marks[problem.count - 1], problem.marks[last_inside]) << algorithm;
   }

@@ -672,7 +672,7 @@ class FullCollocationNlp final : public nlp::Problem {
 
   std::string constraint_name(int i) const override {
     if (i < num_defect_rows()) {
-      return "defect of " + component_name(i % kStates) + "' at node " +
+      return "defect of d/dt " + component_name(i % kStates) + " at node " +
              std::to_string(i / kStates);
     }
     i -= num_defect_rows();

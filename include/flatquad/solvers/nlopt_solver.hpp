@@ -491,10 +491,10 @@ inline nlp::SolveResult solve_with_nlopt(nlp::Problem& problem, const nlp::Solve
   std::vector<double> lower, upper, x_free;
   bridge.free_bounds(lower, upper);
   bridge.to_free(x0, x_free);
-  std::vector<double> eq_tol(static_cast<std::size_t>(bridge.num_equalities()),
-                             options.constraint_tolerance);
-  std::vector<double> ineq_tol(static_cast<std::size_t>(bridge.num_inequalities()),
-                               options.constraint_tolerance);
+  const std::vector<double> eq_tol(static_cast<std::size_t>(bridge.num_equalities()),
+                                   options.constraint_tolerance);
+  const std::vector<double> ineq_tol(static_cast<std::size_t>(bridge.num_inequalities()),
+                                     options.constraint_tolerance);
 
   bool ok = nlopt_set_lower_bounds(opt, lower.data()) == NLOPT_SUCCESS &&
             nlopt_set_upper_bounds(opt, upper.data()) == NLOPT_SUCCESS &&
