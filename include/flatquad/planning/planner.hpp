@@ -25,6 +25,7 @@
 #include "flatquad/nlp/problem.hpp"
 #include "flatquad/planning/constraint_set.hpp"
 #include "flatquad/planning/flat_planning_nlp.hpp"
+#include "flatquad/planning/full_collocation_planner.hpp"
 #include "flatquad/planning/initial_guess.hpp"
 #include "flatquad/planning/plan_result.hpp"
 #include "flatquad/planning/planning_problem.hpp"
@@ -314,10 +315,8 @@ inline PlanResult plan(const PlanningProblem& problem, const PlannerOptions& opt
     return result;
   }
   if (problem.method == PlanningMethod::kFullCollocation) {
-    // ---- full-collocation baseline (planning/full_collocation_nlp.hpp) goes here ----
-    result.status = PlanStatus::kInvalidProblem;
-    result.message = "method full_collocation: not available in this build yet";
-    return result;
+    // the full-state collocation baseline (docs/full-collocation.md)
+    return plan_full_collocation(problem, options.log);
   }
   try {
     const std::vector<ConstraintFamily> families = constraint_families(problem);
