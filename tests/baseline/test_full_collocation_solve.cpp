@@ -105,6 +105,24 @@ TEST(FullCollocationSolve, LiteralNodesCutObstaclesBetweenNodesAndRefinementRepa
   EXPECT_FALSE(failed.has_trajectory);
 }
 
+TEST(FullCollocationSolve, PlanDispatchesOnTheMethod) {
+  PlanningProblem problem = testing::paper_simulation_1();
+  problem.method = PlanningMethod::kFullCollocation;
+  problem.verify.refine = false;
+  problem.verify.on_violation = OnViolation::kWarn;
+  const PlanResult r = plan(problem);
+  EXPECT_EQ(r.method, "full_collocation");
+  EXPECT_EQ(r.num_variables, 325);
+  EXPECT_EQ(r.status, PlanStatus::kUnverified) << r.message;
+  EXPECT_EQ(static_cast<int>(r.collocation_times.size()), 25);
+  EXPECT_DOUBLE_EQ(r.horizon, 5.0);
+  // an invalid problem comes back as such, with the reason
+  problem.collocation.nodes = NodeDistribution::kUniform;
+  const PlanResult invalid = plan(problem);
+  EXPECT_EQ(invalid.status, PlanStatus::kInvalidProblem);
+  EXPECT_NE(invalid.message.find("chebyshev_gauss_lobatto"), std::string::npos) << invalid.message;
+}
+
 class VerifiedPlans : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
