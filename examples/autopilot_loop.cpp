@@ -89,7 +89,8 @@ int main(int argc, char** argv) {
   for (int k = 0; k < ticks; ++k) {
     const double t = k * dt;
     State measured = X;
-    for (int i : {state_index::kX, state_index::kY, state_index::kZ}) measured[i] += 1e-4 * noise(rng);
+    for (int i : {state_index::kX, state_index::kY, state_index::kZ})
+      measured[i] += 1e-4 * noise(rng);
 
     const auto begin = std::chrono::steady_clock::now();
     const ControlOutput out = tracker(t, measured);  // the real-time step

@@ -108,12 +108,14 @@ TEST(ClosedLoop, MetricsAreThoseOfTheSamplesAndEffortIsTheIntegral) {
   ASSERT_EQ(r.samples.size(), 2001u);
   EXPECT_DOUBLE_EQ(r.samples.front().t, 0.0);
   EXPECT_NEAR(r.samples.back().t, 5.0, 1e-12);
-  Eigen::Vector3d sq = Eigen::Vector3d::Zero(), mx = Eigen::Vector3d::Zero(), effort = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sq = Eigen::Vector3d::Zero(), mx = Eigen::Vector3d::Zero(),
+                  effort = Eigen::Vector3d::Zero();
   double sqv = 0.0;
   for (std::size_t i = 0; i < r.samples.size(); ++i) {
     const TrackingSample& s = r.samples[i];
     const auto Fd = tracker.reference().jet<1>(s.t);
-    const Eigen::Vector3d e(s.state[si::kX] - Fd(0, 0), s.state[si::kY] - Fd(1, 0), s.state[si::kZ] - Fd(2, 0));
+    const Eigen::Vector3d e(s.state[si::kX] - Fd(0, 0), s.state[si::kY] - Fd(1, 0),
+                            s.state[si::kZ] - Fd(2, 0));
     EXPECT_LT((e - s.error).norm(), 1e-15);
     sq += e.cwiseAbs2();
     mx = mx.cwiseMax(e.cwiseAbs());
@@ -205,10 +207,12 @@ TEST(ClosedLoop, SaturatingScenarioStopsAtTheAttitudeGuardMidRun) {
     EXPECT_GT(r.failure_time, 0.0);
     EXPECT_LT(r.failure_time, 1.0);
     EXPECT_TRUE(r.failure_state.allFinite());
-    const double tilt = std::max(std::abs(r.failure_state[si::kTheta]), std::abs(r.failure_state[si::kPhi]));
+    const double tilt =
+        std::max(std::abs(r.failure_state[si::kTheta]), std::abs(r.failure_state[si::kPhi]));
     EXPECT_GT(tilt, 0.9);
     EXPECT_LT(tilt, 1.0 + (control_rate > 0 ? 0.2 : 1e-3));
-    for (const TrackingSample& s : r.samples) EXPECT_TRUE(s.state.allFinite() && s.input.allFinite());
+    for (const TrackingSample& s : r.samples)
+      EXPECT_TRUE(s.state.allFinite() && s.input.allFinite());
   }
   // A reference that falls faster than gravity from t = 0.545 s on (z'' = -18 t) asks for
   // g + v3 <= 0: the run stops there with the cause, in both modes.
@@ -217,7 +221,8 @@ TEST(ClosedLoop, SaturatingScenarioStopsAtTheAttitudeGuardMidRun) {
   falling.polynomial.c[1] = {2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};  // attitude stays level
   falling.polynomial.c[2] = {1.0, 0.0, 0.0, -3.0, 0.0, 0.0, 0.0, 0.0};
   for (double control_rate : {0.0, 500.0}) {
-    const TrajectoryTracker<PolynomialReference> tracker(falling, FeedbackController(VehicleParameters{}));
+    const TrajectoryTracker<PolynomialReference> tracker(falling,
+                                                         FeedbackController(VehicleParameters{}));
     SimulationOptions sim;
     sim.control_rate = control_rate;
     const SimulationResult r = simulate_closed_loop(tracker, PlantOptions{}, sim);

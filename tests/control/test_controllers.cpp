@@ -9,8 +9,8 @@
 #include <new>
 #include <random>
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "control_test_support.hpp"
@@ -134,11 +134,11 @@ TrackingError fb_initial_error(const FeedbackGains& K, const State& X, const Fla
 TEST(Controllers, FeedbackErrorFollowsTheMatrixExponentialOfItsLinearDynamics) {
   const VehicleParameters vehicle;
   for (const FeedbackGains& gains : {FeedbackGains{}, [] {
-         FeedbackGains g;  // Simulation 2's larger gains
-         g.x = g.y = {1e4, 4e3, 500.0, 40.0};
-         g.z = {100.0, 20.0};
-         return g;
-       }()}) {
+                                       FeedbackGains g;  // Simulation 2's larger gains
+                                       g.x = g.y = {1e4, 4e3, 500.0, 40.0};
+                                       g.z = {100.0, 20.0};
+                                       return g;
+                                     }()}) {
     ControllerOptions o;
     o.gains = gains;
     const PolynomialReference ref = random_reference(4);
@@ -221,11 +221,13 @@ TEST(Controllers, SmoothRobustLoopReproducesTheRobustLinearErrorModel) {
       o.robust.beta = 2.0;
       o.robust.epsilon = 0.05;
       const PolynomialReference ref = random_reference(6);
-      const TrajectoryTracker<PolynomialReference> tracker(ref, FlatnessController(kind, vehicle, o));
+      const TrajectoryTracker<PolynomialReference> tracker(ref,
+                                                           FlatnessController(kind, vehicle, o));
       PlantOptions plant;
       plant.initial_offset << 0.06, -0.03, -0.05, 0.06, 0.04, -0.06, 0.02, 0.0, -0.02, 0.0;
       const SimulationResult r = simulate_closed_loop(tracker, plant, tight(50.0));
-      ASSERT_TRUE(r.ok()) << (form == RobustForm::kPerAxis ? "per-axis: " : "vector: ") << r.message;
+      ASSERT_TRUE(r.ok()) << (form == RobustForm::kPerAxis ? "per-axis: " : "vector: ")
+                          << r.message;
 
       RobustErrorModel model{o.gains, o.robust, {}, {}, {}, ref};
       model.Px = kronecker_lyapunov_identity<4>(companion_matrix(o.gains.x));
@@ -279,8 +281,7 @@ TEST(Controllers, SmoothRobustLoopReproducesTheRobustLinearErrorModel) {
         largest = std::max(largest, expected.cwiseAbs().maxCoeff());
       }
       EXPECT_LT(worst, 1e-5) << (form == RobustForm::kPerAxis ? "per-axis" : "vector");
-      RecordProperty(form == RobustForm::kPerAxis ? "worst_per_axis" : "worst_vector",
-                     sci(worst));
+      RecordProperty(form == RobustForm::kPerAxis ? "worst_per_axis" : "worst_vector", sci(worst));
       EXPECT_GT(largest, 0.04);
     }
   }
@@ -307,8 +308,10 @@ TEST(Controllers, FeedbackInversionEqualsTheExplicitCorrectedFormulas) {
     const double v1 = out.v_bar[0], v2 = out.v_bar[1], v3 = out.v_bar[2];
     const double v3d = out.v3_bar_dot, v3dd = out.v3_bar_ddot;
     const double c = std::cos(th), tt = std::tan(th), w = g + v3;
-    const double th_dd = c * c / w * (v1 - v3dd * tt - 2 * v3d * thd / (c * c)) - 2 * thd * thd * tt;
-    EXPECT_NEAR(out.u[1] * vehicle.arm_length / vehicle.inertia_y, th_dd, 1e-8 * (1 + std::abs(th_dd)));
+    const double th_dd =
+        c * c / w * (v1 - v3dd * tt - 2 * v3d * thd / (c * c)) - 2 * thd * thd * tt;
+    EXPECT_NEAR(out.u[1] * vehicle.arm_length / vehicle.inertia_y, th_dd,
+                1e-8 * (1 + std::abs(th_dd)));
     const double cp = std::cos(ph), tp = std::tan(ph), st = std::sin(th);
     const double h = tp / c, h_ph = 1 / (cp * cp * c), h_th = tp * st / (c * c);
     const double h_phph = 2 * tp / (cp * cp * c), h_phth = st / (cp * cp * c * c);
@@ -317,7 +320,8 @@ TEST(Controllers, FeedbackInversionEqualsTheExplicitCorrectedFormulas) {
     const double ph_dd = (-(v2 + v3dd * h + 2 * v3d * hd) / w - h_th * th_dd - h_phph * phd * phd -
                           2 * h_phth * phd * thd - h_thth * thd * thd) /
                          h_ph;
-    EXPECT_NEAR(out.u[2] * vehicle.arm_length / vehicle.inertia_x, ph_dd, 1e-8 * (1 + std::abs(ph_dd)));
+    EXPECT_NEAR(out.u[2] * vehicle.arm_length / vehicle.inertia_x, ph_dd,
+                1e-8 * (1 + std::abs(ph_dd)));
     EXPECT_NEAR(out.u[0], vehicle.mass * w / (std::cos(th) * std::cos(ph)), 1e-10 * out.u[0]);
     // (V3), (V5), (V6) with the gains
     const double e3 = X[kZ] - Fd(2, 0), e3d = X[kVz] - Fd(2, 1);
@@ -364,14 +368,29 @@ TEST(Controllers, DomainGuardsReturnAStatusAndZeroInputs) {
   EXPECT_THROW(RobustFeedbackController(vehicle, unstable), Error);
 }
 
+TEST(Controllers, TrackerEvaluatesFlatTrajectoryJetsBitForBit) {
+  const FlatTrajectory traj = flatquad::testing::curved_trajectory(5.0);
+  for (int i = -20; i <= 520; ++i) {
+    const double t = 0.01 * i + 1e-4;  // inside and outside [t0, tf]
+    const ReferenceJet mine = flat_trajectory_jet(traj, t, 6);
+    const FlatJetN<6> theirs = traj.jet<6>(t);
+    ASSERT_EQ(mine, theirs) << t;
+    const ReferenceJet four = flat_trajectory_jet(traj, t, 4);
+    ASSERT_EQ(four.leftCols<5>(), theirs.leftCols<5>()) << t;
+    ASSERT_TRUE(four.rightCols<2>().isZero());
+  }
+}
+
 TEST(Controllers, StepsAreNoexceptAndAllocateNothing) {
   const VehicleParameters vehicle;
   const FlatTrajectory traj = flatquad::testing::curved_trajectory(5.0);
   static_assert(noexcept(std::declval<const FlatnessController&>()(
       std::declval<const ReferenceJet&>(), std::declval<const State&>())));
-  static_assert(noexcept(std::declval<const TrajectoryTracker<>&>()(0.0, std::declval<const State&>())));
+  static_assert(
+      noexcept(std::declval<const TrajectoryTracker<>&>()(0.0, std::declval<const State&>())));
   for (const Variant& variant : all_variants()) {
-    const TrajectoryTracker<> tracker(traj, FlatnessController(variant.kind, vehicle, variant.options));
+    const TrajectoryTracker<> tracker(traj,
+                                      FlatnessController(variant.kind, vehicle, variant.options));
     State X = FlatnessMap(vehicle)(traj.jet<4>(1.0)).state;
     X[0] += 0.1;
     X[4] -= 0.05;

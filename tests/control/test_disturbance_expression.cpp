@@ -20,7 +20,8 @@ TEST(DisturbanceExpression, PaperExpressionsEvaluateToTheirClosedForms) {
   for (double t : {0.0, 0.1, 0.25, 1.0, 2.5, 4.99}) {
     EXPECT_NEAR(sim1(t), std::cos(2 * t) + 1, 1e-15);
     EXPECT_NEAR(wind(t), 0.01 * (10 + 5 * std::sin(2 * kPi * t)), 1e-15);
-    EXPECT_NEAR(misc(t), std::pow(std::max(0.0, t - 1), 2) + 3 + std::exp(-t) * std::exp(1.0), 1e-13);
+    EXPECT_NEAR(misc(t), std::pow(std::max(0.0, t - 1), 2) + 3 + std::exp(-t) * std::exp(1.0),
+                1e-13);
   }
   const DisturbanceExpression constant("0");
   EXPECT_EQ(constant(3.0), 0.0);
@@ -42,10 +43,10 @@ void expect_error(const std::string& expression, const std::string& must_contain
 }
 
 TEST(DisturbanceExpression, InvalidExpressionsGiveClearErrors) {
-  expect_error("cos(2*x)+1", "\"x\"");   // unknown variable, named
-  expect_error("cos(2*t", "");           // syntax: missing parenthesis
-  expect_error("2*t +* 3", "");          // syntax
-  expect_error("foo(t)", "foo");         // unknown function
+  expect_error("cos(2*x)+1", "\"x\"");  // unknown variable, named
+  expect_error("cos(2*t", "");          // syntax: missing parenthesis
+  expect_error("2*t +* 3", "");         // syntax
+  expect_error("foo(t)", "foo");        // unknown function
   expect_error("", "empty");
   expect_error("   ", "empty");
   expect_error("t t", "");
@@ -60,7 +61,8 @@ TEST(DisturbanceExpression, CopiesAreIndependentAndFiveAxesFormAPlantDisturbance
   b = DisturbanceExpression("2*t");
   EXPECT_EQ(b(2.0), 4.0);
 
-  const DisturbanceFunction d({"cos(2*t)+1", "cos(2*t)+1", "cos(2*t)+1", "0", "0.1*(10+5*sin(2*pi*t))"});
+  const DisturbanceFunction d(
+      {"cos(2*t)+1", "cos(2*t)+1", "cos(2*t)+1", "0", "0.1*(10+5*sin(2*pi*t))"});
   PlantOptions plant;
   plant.disturbance = d;  // usable as PlantOptions::disturbance
   const Disturbance v = plant.disturbance(0.3);

@@ -3,9 +3,9 @@
 #include <complex>
 #include <random>
 
+#include <gtest/gtest.h>
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
-#include <gtest/gtest.h>
 
 #include "flatquad/control/gains.hpp"
 #include "flatquad/control/lyapunov.hpp"
@@ -81,8 +81,8 @@ TEST(Gains, PolesOutsideTheLeftHalfPlaneOrUnpairedAreRejected) {
     EXPECT_NE(std::string(e.what()).find("gains.z.poles"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("negative real part"), std::string::npos);
   }
-  EXPECT_THROW(poles_to_gains(std::array<std::complex<double>, 2>{
-                   std::complex<double>(-1.0, 1.0), std::complex<double>(-1.0, 2.0)}),
+  EXPECT_THROW(poles_to_gains(std::array<std::complex<double>, 2>{std::complex<double>(-1.0, 1.0),
+                                                                  std::complex<double>(-1.0, 2.0)}),
                Error);
 }
 
@@ -147,7 +147,8 @@ TEST(Lyapunov, SimulationOneBlocksResidualDefinitenessAndKroneckerAgreement) {
   check_lyapunov<2>(companion_matrix(g2.z), 3.0 * Eigen::Matrix2d::Identity());
   // ERRATA item 23's value, now against the independent Kronecker solve above.
   const Eigen::Matrix4d P = solve_lyapunov<4>(companion_matrix(g.x), Eigen::Matrix4d::Identity());
-  const Eigen::Matrix4d Pk = kronecker_lyapunov<4>(companion_matrix(g.x), Eigen::Matrix4d::Identity());
+  const Eigen::Matrix4d Pk =
+      kronecker_lyapunov<4>(companion_matrix(g.x), Eigen::Matrix4d::Identity());
   for (int j = 0; j < 4; ++j) EXPECT_NEAR(P(3, j), Pk(3, j), 1e-12);
   EXPECT_NEAR(P(3, 1), 0.164, 5e-4);
 }

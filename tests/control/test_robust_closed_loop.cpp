@@ -17,8 +17,8 @@
 #include <cstdio>
 #include <iostream>
 
-#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
+#include <Eigen/Eigenvalues>
 
 #include "control_test_support.hpp"
 #include "flatquad/control/flatness_controllers.hpp"
@@ -87,8 +87,8 @@ TEST(RobustClosedLoop, RfbVerticalErrorStaysInTheUltimateBoundOfItsMatchedDistur
   }
   EXPECT_LE(worst, bound);
   ::testing::Test::RecordProperty("max_V3_over_bound", std::to_string(worst / bound));
-  std::printf("RFB z axis: max V3 = %.4g, ultimate bound lambda_max(P3) beta eps / 2 = %.4g\n", worst,
-              bound);
+  std::printf("RFB z axis: max V3 = %.4g, ultimate bound lambda_max(P3) beta eps / 2 = %.4g\n",
+              worst, bound);
 }
 
 /// rho_i = x''''_true - vbar1 and y''''_true - vbar2 from the plant (66)-(67) under the applied u.
@@ -98,7 +98,8 @@ Eigen::Vector2d matched_rho(const VehicleParameters& v, double delta, const Stat
   const double W = v.gravity + c.v_bar[2], Wd = c.v3_bar_dot, Wdd = c.v3_bar_ddot;
   const double th_dd = (1 + delta) * v.arm_length * c.u[1] / v.inertia_y;
   const double ph_dd = (1 + delta) * v.arm_length * c.u[2] / v.inertia_x;
-  const double ct = std::cos(th), tt = std::tan(th), st = std::sin(th), cp = std::cos(ph), tp = std::tan(ph);
+  const double ct = std::cos(th), tt = std::tan(th), st = std::sin(th), cp = std::cos(ph),
+               tp = std::tan(ph);
   const double x4 = Wdd * tt + 2 * Wd * thd / (ct * ct) + 2 * W * thd * thd * tt / (ct * ct) +
                     W * th_dd / (ct * ct);
   const double h = tp / ct, h_ph = 1 / (cp * cp * ct), h_th = tp * st / (ct * ct);
@@ -170,8 +171,9 @@ TEST(RobustClosedLoop, RfbHorizontalErrorsStayInTheirBoundsUnderTheMatchedArmLen
   EXPECT_LE(worst_y, by * (1 + 1e-9));
   // the error really is driven (not trivially zero) and the ultimate set is reached
   EXPECT_GT(r.metrics.max_abs_error[0], 1e-3);
-  std::printf("RFB, arm-length error only: beta = %.4g, max V_x/bound = %.3g, max V_y/bound = %.3g\n",
-              beta, worst_x / bx, worst_y / by);
+  std::printf(
+      "RFB, arm-length error only: beta = %.4g, max V_x/bound = %.3g, max V_y/bound = %.3g\n", beta,
+      worst_x / bx, worst_y / by);
 }
 
 struct Row {
@@ -194,25 +196,31 @@ TEST(RobustClosedLoop, SimulationOneMeasurementFbRfbFfRff) {
           {"rfb", ControllerKind::kRobustFeedback, robust_options(beta)},
           {"ff", ControllerKind::kFeedforward, robust_options(beta)},
           {"rff", ControllerKind::kRobustFeedforward, robust_options(beta)},
-          {"rfb/vector", ControllerKind::kRobustFeedback, robust_options(beta, RobustForm::kVector)},
-          {"rff/vector", ControllerKind::kRobustFeedforward, robust_options(beta, RobustForm::kVector)},
+          {"rfb/vector", ControllerKind::kRobustFeedback,
+           robust_options(beta, RobustForm::kVector)},
+          {"rff/vector", ControllerKind::kRobustFeedforward,
+           robust_options(beta, RobustForm::kVector)},
       };
       std::printf("\nSimulation 1, %s reference, beta = %.3g\n", ref.name, beta);
       std::printf("%-11s %-8s %9s %9s %9s %9s %9s %9s\n", "controller", "status", "rms_x", "rms_y",
                   "rms_z", "rms_3d", "max_3d", "rms_vel");
       for (const Row& row : rows) {
-        if (beta != 4.0 && (row.kind == ControllerKind::kFeedback || row.kind == ControllerKind::kFeedforward)) {
+        if (beta != 4.0 &&
+            (row.kind == ControllerKind::kFeedback || row.kind == ControllerKind::kFeedforward)) {
           continue;  // FB and FF do not depend on beta
         }
-        const TrajectoryTracker<> tracker(ref.reference, FlatnessController(row.kind, vehicle, row.options));
-        const SimulationResult r = simulate_closed_loop(tracker, simulation_one_plant(), SimulationOptions{});
+        const TrajectoryTracker<> tracker(ref.reference,
+                                          FlatnessController(row.kind, vehicle, row.options));
+        const SimulationResult r =
+            simulate_closed_loop(tracker, simulation_one_plant(), SimulationOptions{});
         const TrackingMetrics& m = r.metrics;
         std::printf("%-11s %-8s %9.4f %9.4f %9.4f %9.4f %9.4f %9.4f%s%s\n", row.name,
                     r.ok() ? "ok" : "FAILED", m.rms_error[0], m.rms_error[1], m.rms_error[2],
                     m.rms_error_3d, m.max_error_3d, m.rms_velocity_error, r.ok() ? "" : "  ",
                     r.message.c_str());
-        ::testing::Test::RecordProperty(std::string(ref.name) + " beta " + std::to_string(beta) + " " + row.name,
-                                        r.ok() ? std::to_string(m.rms_error_3d) : r.message);
+        ::testing::Test::RecordProperty(
+            std::string(ref.name) + " beta " + std::to_string(beta) + " " + row.name,
+            r.ok() ? std::to_string(m.rms_error_3d) : r.message);
         // per-axis forms and FB/FF must run through; the vector form may fail (reported above)
         if (row.options.robust.form == RobustForm::kPerAxis || !tracker.controller().robust()) {
           EXPECT_TRUE(r.ok()) << row.name << ": " << r.message;

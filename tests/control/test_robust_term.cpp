@@ -5,8 +5,8 @@
 #include <cmath>
 #include <random>
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 #include "flatquad/control/feedback_law.hpp"
 #include "flatquad/control/gains.hpp"
@@ -101,11 +101,16 @@ TEST(RobustTerm, DerivativesAlongTheErrorModelMatchCentralDifferences) {
       TrackingError e;
       for (int i = 0; i < 10; ++i) e[i] = 0.05 * n(rng);
       const double t = 1.0 + trial * 0.1;
-      const RobustTermValue r = term.along_error_model(e, model.f(t), model.f_dot(t), model.f_ddot(t), 2);
+      const RobustTermValue r =
+          term.along_error_model(e, model.f(t), model.f_dot(t), model.f_ddot(t), 2);
       const double h = 1e-4;  // v_r varies fast near xi = 0 when epsilon is small
       const TrackingError ep = model.advance(t, e, h, 10), em = model.advance(t, e, -h, 10);
-      const Eigen::Vector3d vp = term.along_error_model(ep, model.f(t + h), model.f_dot(t + h), model.f_ddot(t + h), 0).v_r;
-      const Eigen::Vector3d vm = term.along_error_model(em, model.f(t - h), model.f_dot(t - h), model.f_ddot(t - h), 0).v_r;
+      const Eigen::Vector3d vp =
+          term.along_error_model(ep, model.f(t + h), model.f_dot(t + h), model.f_ddot(t + h), 0)
+              .v_r;
+      const Eigen::Vector3d vm =
+          term.along_error_model(em, model.f(t - h), model.f_dot(t - h), model.f_ddot(t - h), 0)
+              .v_r;
       const Eigen::Vector3d d1 = (vp - vm) / (2 * h);
       const Eigen::Vector3d d2 = (vp - 2 * r.v_r + vm) / (h * h);
       const double s1 = 1.0 + r.v_r_dot.cwiseAbs().maxCoeff();
@@ -133,15 +138,17 @@ TEST(RobustTerm, MagnitudeBoundBoundaryLayerAndAxisStructure) {
       const double scale = std::pow(10.0, -3.0 + 3.0 * (trial % 4) / 3.0);
       for (int i = 0; i < 10; ++i) e[i] = scale * n(rng);
       const Eigen::Vector3d f(n(rng), n(rng), n(rng));
-      const RobustTermValue r = term.along_error_model(e, f, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0);
+      const RobustTermValue r =
+          term.along_error_model(e, f, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0);
       // xi = J^T P e, v = f - K e
       const Eigen::Matrix<double, 10, 3> J = robust_input_matrix();
       const Eigen::Vector3d xi = J.transpose() * term.P() * e;
       EXPECT_LT((r.xi - xi).cwiseAbs().maxCoeff(), 1e-14 * (1 + xi.cwiseAbs().maxCoeff()));
       const FeedbackGains K;
-      const Eigen::Vector3d v(f[0] - (K.x[0] * e[0] + K.x[1] * e[1] + K.x[2] * e[2] + K.x[3] * e[3]),
-                              f[1] - (K.y[0] * e[4] + K.y[1] * e[5] + K.y[2] * e[6] + K.y[3] * e[7]),
-                              f[2] - (K.z[0] * e[8] + K.z[1] * e[9]));
+      const Eigen::Vector3d v(
+          f[0] - (K.x[0] * e[0] + K.x[1] * e[1] + K.x[2] * e[2] + K.x[3] * e[3]),
+          f[1] - (K.y[0] * e[4] + K.y[1] * e[5] + K.y[2] * e[6] + K.y[3] * e[7]),
+          f[2] - (K.z[0] * e[8] + K.z[1] * e[9]));
       EXPECT_LT((r.v - v).cwiseAbs().maxCoeff(), 1e-12 * (1 + v.cwiseAbs().maxCoeff()));
       if (form == RobustForm::kPerAxis) {
         for (int i = 0; i < 3; ++i) {

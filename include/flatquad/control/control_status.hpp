@@ -21,12 +21,18 @@ enum class ControlStatus {
 
 inline const char* to_string(ControlStatus s) {
   switch (s) {
-    case ControlStatus::kOk: return "ok";
-    case ControlStatus::kThrustNotPositive: return "thrust u1 <= 0";
-    case ControlStatus::kThrustNotUpward: return "g + v3 <= 0 (thrust would point down)";
-    case ControlStatus::kAttitudeSingular: return "|theta| or |phi| at 90 deg";
-    case ControlStatus::kNonFinite: return "non-finite value";
-    case ControlStatus::kAlgebraicLoopNotConverged: return "algebraic loop not converged";
+    case ControlStatus::kOk:
+      return "ok";
+    case ControlStatus::kThrustNotPositive:
+      return "thrust u1 <= 0";
+    case ControlStatus::kThrustNotUpward:
+      return "g + v3 <= 0 (thrust would point down)";
+    case ControlStatus::kAttitudeSingular:
+      return "|theta| or |phi| at 90 deg";
+    case ControlStatus::kNonFinite:
+      return "non-finite value";
+    case ControlStatus::kAlgebraicLoopNotConverged:
+      return "algebraic loop not converged";
   }
   return "unknown";
 }
@@ -39,13 +45,14 @@ struct ControlOutput {
   Input u = Input::Zero();  ///< (u1 [N], u2 [N m], u3 [N m]); zero unless status is kOk
   ControlStatus status = ControlStatus::kOk;
   TrackingError error = TrackingError::Zero();  ///< realisable error (ERRATA section 3)
-  Eigen::Vector3d v = Eigen::Vector3d::Zero();      ///< nominal feedback (49)-(51) [m/s^4, m/s^4, m/s^2]
+  Eigen::Vector3d v =
+      Eigen::Vector3d::Zero();  ///< nominal feedback (49)-(51) [m/s^4, m/s^4, m/s^2]
   Eigen::Vector3d v_r = Eigen::Vector3d::Zero();    ///< robust term (88); zero for FB, FF
   Eigen::Vector3d v_bar = Eigen::Vector3d::Zero();  ///< v + v_r, (72)
   Eigen::Vector3d xi = Eigen::Vector3d::Zero();     ///< xi = J^T P e (ERRATA item 15)
-  double v3_bar_dot = 0.0;   ///< v3bar' [m/s^3], (98) corrected
-  double v3_bar_ddot = 0.0;  ///< v3bar'' [m/s^4], (99) corrected
-  int loop_iterations = 0;   ///< evaluations spent on the vector form's algebraic loop
+  double v3_bar_dot = 0.0;                          ///< v3bar' [m/s^3], (98) corrected
+  double v3_bar_ddot = 0.0;                         ///< v3bar'' [m/s^4], (99) corrected
+  int loop_iterations = 0;  ///< evaluations spent on the vector form's algebraic loop
 };
 
 }  // namespace flatquad

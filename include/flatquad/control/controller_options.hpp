@@ -16,10 +16,14 @@ enum class ControllerKind {
 
 inline const char* to_string(ControllerKind k) {
   switch (k) {
-    case ControllerKind::kFeedback: return "fb";
-    case ControllerKind::kFeedforward: return "ff";
-    case ControllerKind::kRobustFeedback: return "rfb";
-    case ControllerKind::kRobustFeedforward: return "rff";
+    case ControllerKind::kFeedback:
+      return "fb";
+    case ControllerKind::kFeedforward:
+      return "ff";
+    case ControllerKind::kRobustFeedback:
+      return "rfb";
+    case ControllerKind::kRobustFeedforward:
+      return "rff";
   }
   return "unknown";
 }
@@ -35,8 +39,10 @@ struct FeedbackGains {
 
 /// Which robust term (ERRATA items 15-21, section 3).
 enum class RobustForm {
-  kPerAxis,  ///< v_ri = -sigma_i xi_i / max(|xi_i|, eps), sigma_1,2 = (alpha|v_i|+beta)/(1-alpha), sigma_3 = beta
-  kVector,   ///< the paper's (74), (88): v_r = -sigma xi / max(||xi||, eps), sigma = (alpha||v||+beta)/(1-alpha)
+  kPerAxis,  ///< v_ri = -sigma_i xi_i / max(|xi_i|, eps), sigma_1,2 = (alpha|v_i|+beta)/(1-alpha),
+             ///< sigma_3 = beta
+  kVector,   ///< the paper's (74), (88): v_r = -sigma xi / max(||xi||, eps), sigma =
+             ///< (alpha||v||+beta)/(1-alpha)
 };
 
 enum class RobustSaturation {

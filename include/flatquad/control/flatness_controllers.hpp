@@ -194,7 +194,8 @@ class FlatnessController {
     bool converged = false;
     for (int it = 0; it < options_.robust.loop_max_iterations; ++it) {
       if (!residual(w, R)) break;
-      if (R.cwiseAbs().maxCoeff() <= options_.robust.loop_tolerance * (1.0 + w.cwiseAbs().maxCoeff())) {
+      if (R.cwiseAbs().maxCoeff() <=
+          options_.robust.loop_tolerance * (1.0 + w.cwiseAbs().maxCoeff())) {
         converged = true;
         break;
       }
@@ -265,7 +266,8 @@ class FlatnessController {
 /// FB: exact feedback linearization by quasi-static feedback (Sec. 5.1).
 class FeedbackController : public FlatnessController {
  public:
-  explicit FeedbackController(const VehicleParameters& vehicle, const ControllerOptions& options = {})
+  explicit FeedbackController(const VehicleParameters& vehicle,
+                              const ControllerOptions& options = {})
       : FlatnessController(ControllerKind::kFeedback, vehicle, options) {}
 };
 

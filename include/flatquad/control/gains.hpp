@@ -55,14 +55,16 @@ bool is_hurwitz(const std::array<double, N>& gains) {
   // Coefficients a_0 s^n + a_1 s^(n-1) + ... + a_n with a_0 = 1, a_k = K_{n+1-k}.
   std::array<double, N + 1> a{};
   a[0] = 1.0;
-  for (int k = 1; k <= n; ++k) a[static_cast<std::size_t>(k)] = gains[static_cast<std::size_t>(n - k)];
+  for (int k = 1; k <= n; ++k)
+    a[static_cast<std::size_t>(k)] = gains[static_cast<std::size_t>(n - k)];
   for (double c : a) {
     if (!std::isfinite(c) || !(c > 0.0)) return false;  // necessary condition
   }
   constexpr int cols = n / 2 + 1;
   std::array<std::array<double, cols + 1>, N + 1> routh{};
   for (int k = 0; k <= n; ++k) {
-    routh[static_cast<std::size_t>(k % 2)][static_cast<std::size_t>(k / 2)] = a[static_cast<std::size_t>(k)];
+    routh[static_cast<std::size_t>(k % 2)][static_cast<std::size_t>(k / 2)] =
+        a[static_cast<std::size_t>(k)];
   }
   for (int row = 2; row <= n; ++row) {
     const auto& r1 = routh[static_cast<std::size_t>(row - 2)];
@@ -70,7 +72,8 @@ bool is_hurwitz(const std::array<double, N>& gains) {
     if (!(r2[0] > 0.0)) return false;
     for (int c = 0; c < cols; ++c) {
       routh[static_cast<std::size_t>(row)][static_cast<std::size_t>(c)] =
-          (r2[0] * r1[static_cast<std::size_t>(c + 1)] - r1[0] * r2[static_cast<std::size_t>(c + 1)]) /
+          (r2[0] * r1[static_cast<std::size_t>(c + 1)] -
+           r1[0] * r2[static_cast<std::size_t>(c + 1)]) /
           r2[0];
     }
   }
@@ -121,7 +124,8 @@ inline void validate_gains(const FeedbackGains& gains) {
     bool finite = true;
     for (double g : k) finite = finite && std::isfinite(g);
     if (finite) {
-      for (const auto& p : gains_to_poles(k)) os << " " << p.real() << (p.imag() >= 0 ? "+" : "") << p.imag() << "i";
+      for (const auto& p : gains_to_poles(k))
+        os << " " << p.real() << (p.imag() >= 0 ? "+" : "") << p.imag() << "i";
     } else {
       os << " undefined (non-finite gain)";
     }

@@ -40,7 +40,8 @@ Eigen::Matrix<double, N, N> solve_lyapunov(const Eigen::Matrix<double, N, N>& H,
   for (int i = 0; i < N; ++i) {
     require(T(i, i).real() < 0.0,
             "solve_lyapunov: expected a Hurwitz matrix (all eigenvalues with negative real part), "
-            "got an eigenvalue with real part " + std::to_string(T(i, i).real()));
+            "got an eigenvalue with real part " +
+                std::to_string(T(i, i).real()));
   }
   const Complex C = -(U.adjoint() * Q.template cast<std::complex<double>>() * U);
   Complex Y = Complex::Zero();

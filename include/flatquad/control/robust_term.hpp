@@ -68,9 +68,12 @@ class RobustTerm {
       : gains_(gains), options_(options) {
     validate_gains(gains);
     validate_robust_options(options);
-    P_x_ = solve_lyapunov<4>(companion_matrix(gains.x), options.q_scale * Eigen::Matrix4d::Identity());
-    P_y_ = solve_lyapunov<4>(companion_matrix(gains.y), options.q_scale * Eigen::Matrix4d::Identity());
-    P_z_ = solve_lyapunov<2>(companion_matrix(gains.z), options.q_scale * Eigen::Matrix2d::Identity());
+    P_x_ =
+        solve_lyapunov<4>(companion_matrix(gains.x), options.q_scale * Eigen::Matrix4d::Identity());
+    P_y_ =
+        solve_lyapunov<4>(companion_matrix(gains.y), options.q_scale * Eigen::Matrix4d::Identity());
+    P_z_ =
+        solve_lyapunov<2>(companion_matrix(gains.z), options.q_scale * Eigen::Matrix2d::Identity());
   }
 
   const RobustOptions& options() const { return options_; }

@@ -32,10 +32,14 @@ struct ReconstructedDerivatives {
 
 inline ControlStatus to_control_status(FlatnessStatus s) {
   switch (s) {
-    case FlatnessStatus::kOk: return ControlStatus::kOk;
-    case FlatnessStatus::kThrustNotUpward: return ControlStatus::kThrustNotUpward;
-    case FlatnessStatus::kAttitudeSingular: return ControlStatus::kAttitudeSingular;
-    case FlatnessStatus::kNonFinite: return ControlStatus::kNonFinite;
+    case FlatnessStatus::kOk:
+      return ControlStatus::kOk;
+    case FlatnessStatus::kThrustNotUpward:
+      return ControlStatus::kThrustNotUpward;
+    case FlatnessStatus::kAttitudeSingular:
+      return ControlStatus::kAttitudeSingular;
+    case FlatnessStatus::kNonFinite:
+      return ControlStatus::kNonFinite;
   }
   return ControlStatus::kNonFinite;
 }
@@ -71,10 +75,10 @@ inline ReconstructedDerivatives reconstruct_from_applied_thrust(const State& X,
   const double n_dot = (x2d * x3d + y2d * y3d + w * v3_bar_dot) / n;
   const double th = X[kTheta], thd = X[kThetaDot], ph = X[kPhi], phd = X[kPhiDot];
   const double sth = std::sin(th), cth = std::cos(th), sph = std::sin(ph), cph = std::cos(ph);
-  d.x2 = n * sth * cph;                                                  // (T1)
-  d.x3 = n_dot * sth * cph + n * (cth * cph * thd - sth * sph * phd);    // (T1)
-  d.y2 = -n * sph;                                                       // (T2)
-  d.y3 = -n_dot * sph - n * cph * phd;                                   // (T2)
+  d.x2 = n * sth * cph;                                                // (T1)
+  d.x3 = n_dot * sth * cph + n * (cth * cph * thd - sth * sph * phd);  // (T1)
+  d.y2 = -n * sph;                                                     // (T2)
+  d.y3 = -n_dot * sph - n * cph * phd;                                 // (T2)
   if (!std::isfinite(d.x3) || !std::isfinite(d.y3)) d.status = ControlStatus::kNonFinite;
   return d;
 }

@@ -7,6 +7,9 @@
 // such as FlatTrajectory (the planner's output; held at its end value outside [t0, tf]).
 #pragma once
 
+#include <algorithm>
+#include <array>
+#include <type_traits>
 #include <utility>
 
 #include "flatquad/control/control_status.hpp"
@@ -14,8 +17,39 @@
 #include "flatquad/core/state.hpp"
 #include "flatquad/flatness/flat_jet.hpp"
 #include "flatquad/planning/flat_trajectory.hpp"
+#include "flatquad/spline/bspline.hpp"
 
 namespace flatquad {
+
+/// The jet of a FlatTrajectory, derivatives 0..max_derivative (<= 6, the rest zero), with the
+/// basis functions evaluated once for the three axes (they share knots and time scaling). The
+/// arithmetic is that of BSpline::evaluate, so the result equals FlatTrajectory::jet bit for bit.
+inline ReferenceJet flat_trajectory_jet(const FlatTrajectory& trajectory, double t,
+                                        int max_derivative) noexcept {
+  ReferenceJet J = ReferenceJet::Zero();
+  const BSpline& x = trajectory.axis(0);
+  const KnotVector& knots = x.knots();
+  const int r = knots.order();
+  const bool outside = t < x.t0() || t > x.tf();
+  const double tc = std::clamp(t, x.t0(), x.tf());
+  const int computed = std::min(std::min(max_derivative, 6), r - 1);
+  std::array<double, kMaxSplineOrder * kMaxSplineOrder> basis;
+  const int first = basis_derivatives(knots, x.to_tau(tc), computed, basis.data());
+  const double c = x.time_scale();
+  for (int a = 0; a < 3; ++a) {
+    const Eigen::VectorXd& cp = trajectory.control_points(a);
+    double scale = 1.0;
+    for (int k = 0; k <= computed; ++k) {
+      double sum = 0.0;
+      for (int j = 0; j < r; ++j) {
+        sum += basis[static_cast<std::size_t>(k * r + j)] * cp[first + j];
+      }
+      if (k == 0 || !outside) J(a, k) = scale * sum;
+      scale *= c;
+    }
+  }
+  return J;
+}
 
 template <class Reference = FlatTrajectory>
 class TrajectoryTracker {
@@ -28,6 +62,9 @@ class TrajectoryTracker {
 
   /// Reference jet at t with the derivatives the controller reads (higher ones zero).
   ReferenceJet reference_jet(double t) const noexcept {
+    if constexpr (std::is_same_v<Reference, FlatTrajectory>) {
+      return flat_trajectory_jet(reference_, t, controller_.reference_order());
+    }
     if (controller_.reference_order() > 4) return reference_.template jet<6>(t);
     ReferenceJet Fd;
     Fd.leftCols<5>() = reference_.template jet<4>(t);

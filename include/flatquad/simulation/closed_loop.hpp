@@ -52,11 +52,16 @@ enum class SimulationStatus {
 
 inline const char* to_string(SimulationStatus s) {
   switch (s) {
-    case SimulationStatus::kOk: return "ok";
-    case SimulationStatus::kControllerFailure: return "controller domain guard";
-    case SimulationStatus::kIntegratorFailure: return "integrator failure";
-    case SimulationStatus::kDisturbanceFailure: return "disturbance evaluation failed";
-    case SimulationStatus::kDiverged: return "diverged";
+    case SimulationStatus::kOk:
+      return "ok";
+    case SimulationStatus::kControllerFailure:
+      return "controller domain guard";
+    case SimulationStatus::kIntegratorFailure:
+      return "integrator failure";
+    case SimulationStatus::kDisturbanceFailure:
+      return "disturbance evaluation failed";
+    case SimulationStatus::kDiverged:
+      return "diverged";
   }
   return "unknown";
 }
@@ -73,12 +78,12 @@ struct TrackingSample {
 
 /// Metrics over the output samples.
 struct TrackingMetrics {
-  Eigen::Vector3d rms_error = Eigen::Vector3d::Zero();      ///< per axis [m]
-  Eigen::Vector3d max_abs_error = Eigen::Vector3d::Zero();  ///< per axis [m]
-  double rms_error_3d = 0.0;                                ///< sqrt(mean |e|^2) [m]
-  double max_error_3d = 0.0;                                ///< max |e| [m]
-  double rms_velocity_error = 0.0;                          ///< sqrt(mean |v - v_d|^2) [m/s]
-  Input max_abs_input = Input::Zero();                      ///< max |u_i| [N, N m, N m]
+  Eigen::Vector3d rms_error = Eigen::Vector3d::Zero();       ///< per axis [m]
+  Eigen::Vector3d max_abs_error = Eigen::Vector3d::Zero();   ///< per axis [m]
+  double rms_error_3d = 0.0;                                 ///< sqrt(mean |e|^2) [m]
+  double max_error_3d = 0.0;                                 ///< max |e| [m]
+  double rms_velocity_error = 0.0;                           ///< sqrt(mean |v - v_d|^2) [m/s]
+  Input max_abs_input = Input::Zero();                       ///< max |u_i| [N, N m, N m]
   Eigen::Vector3d control_effort = Eigen::Vector3d::Zero();  ///< integral u_i^2 dt [N^2 s, ...]
   double control_effort_total = 0.0;                         ///< sum of the three
 };
@@ -87,8 +92,8 @@ struct SimulationResult {
   SimulationStatus status = SimulationStatus::kOk;
   ControlStatus control_status = ControlStatus::kOk;           ///< cause when a guard stopped it
   IntegratorStatus integrator_status = IntegratorStatus::kOk;  ///< CVODE's status
-  std::string message;        ///< the cause in words (empty when ok)
-  double end_time = 0.0;      ///< where the simulation ended [s]
+  std::string message;    ///< the cause in words (empty when ok)
+  double end_time = 0.0;  ///< where the simulation ended [s]
   double failure_time = std::numeric_limits<double>::quiet_NaN();  ///< NaN when ok
   State failure_state = State::Zero();  ///< last valid plant state at failure_time
   IntegratorStatistics statistics;
@@ -135,10 +140,9 @@ class NoiseTable {
     const std::size_t count = static_cast<std::size_t>(std::ceil(span)) + 2;
     std::mt19937_64 rng(options.seed);
     std::normal_distribution<double> normal(0.0, 1.0);
-    const std::array<double, 10> sd{options.position, options.velocity, options.position,
-                                    options.velocity, options.position, options.velocity,
-                                    options.attitude, options.rates,    options.attitude,
-                                    options.rates};
+    const std::array<double, 10> sd{
+        options.position, options.velocity, options.position, options.velocity, options.position,
+        options.velocity, options.attitude, options.rates,    options.attitude, options.rates};
     values_.resize(count);
     for (State& n : values_) {
       for (int i = 0; i < 10; ++i) n[i] = sd[static_cast<std::size_t>(i)] * normal(rng);
@@ -335,9 +339,8 @@ SimulationResult simulate_closed_loop(const TrajectoryTracker<Reference>& tracke
   while (running && t < t_end - tol) {
     const double t_out = t0 + static_cast<double>(out_i) / sim.output_rate;
     const double t_ctrl = sampled ? t0 + static_cast<double>(ctrl_k) / sim.control_rate : inf;
-    const double t_noise = (!sampled && noise.enabled())
-                               ? t0 + static_cast<double>(noise_k) / noise.rate()
-                               : inf;
+    const double t_noise =
+        (!sampled && noise.enabled()) ? t0 + static_cast<double>(noise_k) / noise.rate() : inf;
     const double te = std::min({t_out, t_ctrl, t_noise, t_end});
     rhs_control_status = ControlStatus::kOk;
     const IntegratorStatus status = integrator.advance_to(te);
@@ -355,8 +358,8 @@ SimulationResult simulate_closed_loop(const TrajectoryTracker<Reference>& tracke
                  time_text(integrator.time()) + " (integrator: " + to_string(status) + ")");
       } else {
         stop(SimulationStatus::kIntegratorFailure, integrator.time(), X,
-             std::string("integrator: ") + to_string(status) + " at t = " +
-                 time_text(integrator.time()) +
+             std::string("integrator: ") + to_string(status) +
+                 " at t = " + time_text(integrator.time()) +
                  (integrator.message().empty() ? "" : " (" + integrator.message() + ")"));
       }
       break;

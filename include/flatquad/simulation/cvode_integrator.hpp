@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdlib>
 #include <memory>
 #include <string>
 
@@ -122,8 +123,13 @@ class CvodeIntegrator {
       flag = CVodeReInit(memory_, t0, y_);
       ++totals_.resets;
     }
-    require(flag == CV_SUCCESS, std::string("CVODE set-up failed: ") + CVodeGetReturnFlagName(flag) +
-                                    (message_.empty() ? "" : " (" + message_ + ")"));
+    if (flag != CV_SUCCESS) {
+      // CVodeGetReturnFlagName returns a malloc'ed string the caller frees.
+      char* name = CVodeGetReturnFlagName(flag);
+      const std::string text = name ? name : "unknown flag";
+      std::free(name);
+      throw Error("CVODE set-up failed: " + text + (message_.empty() ? "" : " (" + message_ + ")"));
+    }
     time_ = t0;
   }
 

@@ -64,8 +64,9 @@ class DisturbanceExpression {
  private:
   void parse() {
     const bool blank = expression_.find_first_not_of(" \t\r\n") == std::string::npos;
-    require(!blank, name_ + ": expected an expression of t (e.g. \"cos(2*t)+1\"), got an empty one: \"" +
-                        expression_ + "\"");
+    require(!blank,
+            name_ + ": expected an expression of t (e.g. \"cos(2*t)+1\"), got an empty one: \"" +
+                expression_ + "\"");
     parser_ = std::make_unique<mu::Parser>();
     time_ = std::make_unique<double>(0.0);
     try {
@@ -82,7 +83,8 @@ class DisturbanceExpression {
     } catch (const mu::Parser::exception_type& e) {
       std::string what = e.GetMsg();
       if (e.GetCode() == mu::ecUNASSIGNABLE_TOKEN) {
-        what = "unknown variable or function \"" + e.GetToken() + "\" (only t, pi and e are defined)";
+        what =
+            "unknown variable or function \"" + e.GetToken() + "\" (only t, pi and e are defined)";
       }
       throw Error(name_ + ": invalid expression \"" + expression_ + "\": " + what);
     }
