@@ -37,7 +37,7 @@ namespace flatquad {
 
 /// Where refinement adds constraint rows after a failed dense check.
 enum class RefinementPoints {
-  kViolatedGridPoints,  ///< every dense-grid point where the family is violated (fast to converge)
+  kViolatedGridPoints,  ///< points along each violated stretch of the dense grid (fast to converge)
   kPeaks,               ///< only the local maxima of the violation (fewer rows, more rounds)
 };
 
@@ -55,6 +55,10 @@ struct PlannerOptions {
   /// g + z'' < min + g/2 (false: at every point). Verified and refined like screening.
   bool screen_lift = true;
   RefinementPoints refinement = RefinementPoints::kViolatedGridPoints;
+  /// kViolatedGridPoints: keep every stride-th point of each run of violated grid points (and
+  /// every peak); 0 picks points_per_interval / 10. Obstacles use obstacle_refinement_stride.
+  int refinement_stride = 0;
+  int obstacle_refinement_stride = 1;
   /// Warm-start refinement re-solves with the multipliers too (Ipopt warm_start_init_point).
   /// Off by default: on the paper's scenario a primal-only warm start (x, default barrier
   /// initialization) needs 17 iterations where the primal-dual one needs 72.
@@ -280,10 +284,24 @@ inline StartOutcome run_start(const PlanningProblem& problem,
     const std::vector<ConstraintSite> screened = initial_sites(problem, families, taus, trajectory, options);
     next.insert(next.end(), screened.begin(), screened.end());
     for (std::size_t f = 0; f < families.size(); ++f) {
-      const std::vector<double>& add = options.refinement == RefinementPoints::kPeaks
-                                           ? out.check.violation_peaks[f]
-                                           : out.check.violated[f];
-      for (double tau : add) next.push_back({static_cast<int>(f), tau});
+      for (double tau : out.check.violation_peaks[f]) next.push_back({static_cast<int>(f), tau});
+      if (options.refinement == RefinementPoints::kViolatedGridPoints) {
+        // obstacles: every violated point (their violations slide along flat faces otherwise);
+        // smooth bounds: a thinned stretch
+        const bool obstacle = families[f].kind == ConstraintFamilyKind::kObstacle;
+        const int stride = obstacle ? options.obstacle_refinement_stride
+                                    : (options.refinement_stride > 0
+                                           ? options.refinement_stride
+                                           : std::max(1, problem.verify.points_per_interval / 10));
+        // every stride-th point of each run of consecutive violated grid points
+        int previous = -2, in_run = 0;
+        for (double tau : out.check.violated[f]) {
+          const int g = static_cast<int>(std::lower_bound(grid.begin(), grid.end(), tau) - grid.begin());
+          in_run = (g == previous + 1) ? in_run + 1 : 0;
+          previous = g;
+          if (in_run % stride == 0) next.push_back({static_cast<int>(f), tau});
+        }
+      }
     }
     auto refined = std::make_unique<FlatPlanningNlp>(problem, next, options.nlp);
     warm = warm_start_for(*out.nlp, result, *refined);
@@ -381,7 +399,11 @@ inline PlanResult plan(const PlanningProblem& problem, const PlannerOptions& opt
     if (b.solve.x.size() == b.nlp->num_variables()) result.trajectory = b.nlp->trajectory(b.solve.x);
     const std::string starts_note =
         starts.size() > 1 ? " (best of " + std::to_string(starts.size()) + " starts)" : "";
-    if (!b.converged) {
+    if (!b.converged && b.solve.status == nlp::SolveStatus::kInvalidProblem) {
+      result.status = PlanStatus::kInvalidProblem;  // e.g. an unknown solver name
+      result.has_trajectory = false;
+      result.message = b.solve.message;
+    } else if (!b.converged) {
       result.status = PlanStatus::kSolverFailed;
       result.has_trajectory = false;
       result.message = "solver failed: " + b.solve.message + starts_note;
