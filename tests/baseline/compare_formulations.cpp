@@ -104,13 +104,13 @@ int main(int argc, char** argv) {
   auto flat_nlp = make_flat();
   auto full_nlp = make_full();
   std::printf("paper Simulation 1, every constraint at the 25 CGL points, straight-line start\n");
-  std::printf("%-28s %10s %12s %10s %10s %12s %12s\n", "formulation/backend", "variables",
+  std::printf("%-30s %10s %12s %10s %10s %12s %12s\n", "formulation/backend", "variables",
               "constraints", "jac nnz", "hess nnz", "objective", "median [ms]");
   const Timed flat_ipopt = time_solve(repetitions, make_flat, ipopt);
   const Timed flat_nlopt = time_solve(repetitions, make_flat, nlopt);
   const Timed full_ipopt = time_solve(repetitions, make_full, ipopt);
   auto row = [](const char* name, const nlp::Problem& p, const Timed& t) {
-    std::printf("%-28s %10d %12d %10d %10d %12.6f %12.2f   %s, %d iterations\n", name,
+    std::printf("%-30s %10d %12d %10d %10d %12.6f %12.2f   %s, %d iterations\n", name,
                 p.num_variables(), p.num_constraints(), p.jacobian_sparsity().nonzeros(),
                 p.hessian_sparsity().nonzeros(), t.last.objective, t.median_ms,
                 nlp::to_string(t.last.status), t.last.iterations);
@@ -126,6 +126,23 @@ int main(int argc, char** argv) {
   std::printf("|NLopt - Ipopt| / Ipopt on the flat problem: %.3g\n",
               std::abs(flat_nlopt.last.objective - flat_ipopt.last.objective) /
                   flat_ipopt.last.objective);
+  // The same from the planner's first detour start (the straight line runs through block 1,
+  // and from it SLSQP and Ipopt end in different local minima of the same route).
+  const auto detour = detour_waypoint_sets(problem, 1);
+  if (!detour.empty()) {
+    auto make_flat_detour = [&] {
+      auto nlp = make_flat();
+      nlp->set_initial_point(nlp->pack(
+          fit_control_points(problem, nlp->knots(), polyline_path(problem, detour[0]), 5.0), 5.0));
+      return nlp;
+    };
+    const Timed a = time_solve(repetitions, make_flat_detour, ipopt);
+    const Timed b = time_solve(repetitions, make_flat_detour, nlopt);
+    row("flat / Ipopt (detour start)", *flat_nlp, a);
+    row("flat / NLopt (detour start)", *flat_nlp, b);
+    std::printf("|NLopt - Ipopt| / Ipopt from the detour start: %.3g\n",
+                std::abs(b.last.objective - a.last.objective) / a.last.objective);
+  }
 
   // End to end with verification and refinement (the planners).
   std::printf("\nverified plans (dense grid, refinement), end to end\n");
@@ -146,7 +163,7 @@ int main(int argc, char** argv) {
                      .count());
   }
   auto plan_row = [](const char* name, const PlanResult& r, double median_ms) {
-    std::printf("%-28s %-10s vars %4d rows %4d solves %2d objective %.6f jerk %.6f  %10.2f ms\n",
+    std::printf("%-30s %-10s vars %4d rows %4d solves %2d objective %.6f jerk %.6f  %10.2f ms\n",
                 name, to_string(r.status), r.num_variables, r.num_constraints, r.solves,
                 r.objective,
                 r.sample ? testing::derivative_cost(r.sample, 0.0, 5.0) : -1.0, median_ms);

@@ -87,7 +87,7 @@ TEST(BackendsAgree, FlatPaperSimulation1SameOptimumFromTheSameStart) {
 }
 
 TEST(BackendsAgree, EachBackendAcceptsTheOthersOptimum) {
-  // From the straight line (which runs through two blocks) SLSQP and Ipopt end in different local
+  // From the straight line (which runs through block 1) SLSQP and Ipopt end in different local
   // minima of the same homotopy class (measured 41.68 and 39.80: the same route, timed
   // differently). Both are KKT points of the one problem: each backend started at the other's
   // optimum stays there.

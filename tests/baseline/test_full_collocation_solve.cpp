@@ -178,7 +178,7 @@ TEST_F(VerifiedPlans, SameHomotopyClassAsTheFlatPlan) {
     distance = std::max(distance, (full_->sample(t).col(0) - flat_->sample(t).col(0)).norm());
   }
   EXPECT_LT(z_max, 1e-2);
-  EXPECT_LT(distance, 0.5);  // measured about 0.1 m: the same route
+  EXPECT_LT(distance, 0.2);  // measured 0.066 m: the same route
 }
 
 TEST_F(VerifiedPlans, CostIsComparableWithTheFlatPlans) {
