@@ -48,10 +48,10 @@ Timed time_solve(int repetitions, const Make& make, const nlp::SolverOptions& op
   for (int i = 0; i < repetitions; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     auto nlp = make();
-    out.last = options.name == "nlopt" ? solve_with_nlopt(*nlp, options)
-                                       : solve_with_ipopt(*nlp, options);
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                     .count());
+    out.last =
+        options.name == "nlopt" ? solve_with_nlopt(*nlp, options) : solve_with_ipopt(*nlp, options);
+    ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   out.median_ms = median(ms);
   return out;
@@ -63,8 +63,8 @@ Timed time_plan(int repetitions, const PlanningProblem& problem, PlanResult* las
   for (int i = 0; i < repetitions; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     *last = plan(problem);
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                     .count());
+    ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   out.median_ms = median(ms);
   return out;
@@ -87,8 +87,8 @@ int main(int argc, char** argv) {
   const Eigen::VectorXd tau = collocation_points(25, problem.collocation.nodes);
   const std::vector<double> taus(tau.data(), tau.data() + tau.size());
   auto make_flat = [&] {
-    auto nlp = std::make_unique<FlatPlanningNlp>(
-        problem, all_sites(constraint_families(problem), taus));
+    auto nlp =
+        std::make_unique<FlatPlanningNlp>(problem, all_sites(constraint_families(problem), taus));
     nlp->set_initial_point(nlp->pack(
         fit_control_points(problem, nlp->knots(), straight_line_path(problem), 5.0), 5.0));
     return nlp;
@@ -96,8 +96,8 @@ int main(int argc, char** argv) {
   auto make_full = [&] {
     auto nlp = std::make_unique<FullCollocationNlp>(problem);
     const KnotVector knots = KnotVector::clamped_uniform(1, 12, 11);
-    const FlatTrajectory guess(knots, fit_control_points(problem, knots, straight_line_path(problem), 5.0),
-                               0.0, 5.0);
+    const FlatTrajectory guess(
+        knots, fit_control_points(problem, knots, straight_line_path(problem), 5.0), 0.0, 5.0);
     nlp->set_start_point(nlp->point_from_jet([&](double t) { return guess.jet<4>(t); }, 5.0));
     return nlp;
   };
@@ -123,9 +123,9 @@ int main(int argc, char** argv) {
   std::printf("jerk integral (Gauss-Legendre 200): flat %.6f, full collocation %.6f\n",
               testing::derivative_cost([&](double t) { return flat_traj.jet<4>(t); }, 0.0, 5.0),
               testing::derivative_cost([&](double t) { return full_traj.jet(t); }, 0.0, 5.0));
-  std::printf("|NLopt - Ipopt| / Ipopt on the flat problem: %.3g\n",
-              std::abs(flat_nlopt.last.objective - flat_ipopt.last.objective) /
-                  flat_ipopt.last.objective);
+  std::printf(
+      "|NLopt - Ipopt| / Ipopt on the flat problem: %.3g\n",
+      std::abs(flat_nlopt.last.objective - flat_ipopt.last.objective) / flat_ipopt.last.objective);
   // The same from the planner's first detour start (the straight line runs through block 1,
   // and from it SLSQP and Ipopt end in different local minima of the same route).
   const auto detour = detour_waypoint_sets(problem, 1);
@@ -159,14 +159,14 @@ int main(int argc, char** argv) {
   for (int i = 0; i < full_repetitions; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     full_plan = plan_full_collocation(full_problem);
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                     .count());
+    ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   auto plan_row = [](const char* name, const PlanResult& r, double median_ms) {
     std::printf("%-30s %-10s vars %4d rows %4d solves %2d objective %.6f jerk %.6f  %10.2f ms\n",
                 name, to_string(r.status), r.num_variables, r.num_constraints, r.solves,
-                r.objective,
-                r.sample ? testing::derivative_cost(r.sample, 0.0, 5.0) : -1.0, median_ms);
+                r.objective, r.sample ? testing::derivative_cost(r.sample, 0.0, 5.0) : -1.0,
+                median_ms);
   };
   plan_row("flat / Ipopt", flat_plan, flat_planned.median_ms);
   plan_row("flat / NLopt SLSQP", nlopt_plan, nlopt_planned.median_ms);
@@ -176,8 +176,9 @@ int main(int argc, char** argv) {
     rich.spline = spec;
     PlanResult r;
     const Timed t = time_plan(std::max(1, repetitions / 4), rich, &r);
-    const std::string name = "flat N=" + std::to_string(spec.intervals) + " r=" +
-                             std::to_string(spec.order) + " s=" + std::to_string(spec.smoothness);
+    const std::string name = "flat N=" + std::to_string(spec.intervals) +
+                             " r=" + std::to_string(spec.order) +
+                             " s=" + std::to_string(spec.smoothness);
     plan_row(name.c_str(), r, t.median_ms);
   }
   return 0;

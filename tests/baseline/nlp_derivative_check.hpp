@@ -96,7 +96,8 @@ inline DerivativeErrors check_derivatives(nlp::Problem& p, const Eigen::VectorXd
         e.jacobian = err;
         e.worst_jacobian = p.constraint_name(i) + " / " + p.variable_name(j);
       }
-      if (!in_j(i, j)) e.jacobian_outside_pattern = std::max(e.jacobian_outside_pattern, std::abs(d));
+      if (!in_j(i, j))
+        e.jacobian_outside_pattern = std::max(e.jacobian_outside_pattern, std::abs(d));
     }
     const Eigen::VectorXd lp = lagrangian_gradient(p, xp, sigma, lambda);
     const Eigen::VectorXd lm = lagrangian_gradient(p, xm, sigma, lambda);

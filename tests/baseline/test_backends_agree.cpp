@@ -44,8 +44,9 @@ TEST(BackendsAgree, Hs071) {
 FlatPlanningNlp paper_flat_nlp(const PlanningProblem& problem) {
   const Eigen::VectorXd tau =
       collocation_points(problem.collocation.points, problem.collocation.nodes);
-  return FlatPlanningNlp(problem, all_sites(constraint_families(problem),
-                                            std::vector<double>(tau.data(), tau.data() + tau.size())));
+  return FlatPlanningNlp(problem,
+                         all_sites(constraint_families(problem),
+                                   std::vector<double>(tau.data(), tau.data() + tau.size())));
 }
 
 // A start: the planner's guess along `path` (fitted to the spline, boundary conditions exact).

@@ -48,8 +48,9 @@ void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
 // everywhere (the paper's exponent-10 blocks reach 1e9 far away, where FD is rounding noise).
 PlanningProblem well_scaled_problem() {
   PlanningProblem p = testing::paper_simulation_1();
-  p.obstacles = {testing::make_obstacle("ellipsoid", {2.5, 5.0, 0.5}, {1.5, 2.0, 3.0}, {2, 2, 4}),
-                 testing::make_obstacle("rounded box", {3.5, 8.0, -0.5}, {1.0, 1.5, 2.0}, {2, 4, 2})};
+  p.obstacles = {
+      testing::make_obstacle("ellipsoid", {2.5, 5.0, 0.5}, {1.5, 2.0, 3.0}, {2, 2, 4}),
+      testing::make_obstacle("rounded box", {3.5, 8.0, -0.5}, {1.0, 1.5, 2.0}, {2, 4, 2})};
   p.bounds.max_speed = 6.0;
   return p;
 }
@@ -84,7 +85,7 @@ std::vector<Case> derivative_cases() {
   PlanningProblem scaled = well_scaled_problem();
   const double node_tau = chebyshev_gauss_lobatto_points(9)[3];
   std::vector<FullCollocationSite> sites = {{0, -1, -0.37}, {1, -1, 0.21}, {1, -1, node_tau},
-                                            {-1, 0, 0.5}, {-1, 1, -0.8}, {-1, 2, 0.05}};
+                                            {-1, 0, 0.5},   {-1, 1, -0.8}, {-1, 2, 0.05}};
   cases.push_back({"sites_well_scaled_9", scaled, 9, sites});
   PlanningProblem scaled_free = scaled;
   scaled_free.cost.derivative_order = 4;
@@ -200,8 +201,10 @@ TEST(FullCollocationNlp, DefectsVanishOnAnExactPolynomialTrajectory) {
     ASSERT_TRUE(nlp.constraints(x.data(), true, g.data()));
     double worst_translational = 0.0, worst_rotational = 0.0;
     for (int k = 0; k < n; ++k) {
-      for (int i = 0; i < 6; ++i) worst_translational = std::max(worst_translational, std::abs(g[10 * k + i]));
-      for (int i = 6; i < 10; ++i) worst_rotational = std::max(worst_rotational, std::abs(g[10 * k + i]));
+      for (int i = 0; i < 6; ++i)
+        worst_translational = std::max(worst_translational, std::abs(g[10 * k + i]));
+      for (int i = 6; i < 10; ++i)
+        worst_rotational = std::max(worst_rotational, std::abs(g[10 * k + i]));
     }
     EXPECT_LT(worst_translational, 1e-10) << "n=" << n;
     // Attitudes are not polynomials: the error decays spectrally with n.

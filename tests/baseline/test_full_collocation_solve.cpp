@@ -72,9 +72,11 @@ TEST(FullCollocationSolve, PaperSimulation1SatisfiesTheModelBetweenNodes) {
   for (double t : {0.3, 1.7, 2.9, 4.4}) {
     const double h = 1e-5;
     const FlatJet J = trajectory.jet(t);
-    const Eigen::Vector3d dp = (trajectory.jet(t + h).col(0) - trajectory.jet(t - h).col(0)) / (2 * h);
+    const Eigen::Vector3d dp =
+        (trajectory.jet(t + h).col(0) - trajectory.jet(t - h).col(0)) / (2 * h);
     EXPECT_LT((dp - J.col(1)).cwiseAbs().maxCoeff(), 1e-5) << "t=" << t;
-    const Eigen::Vector3d dv = (trajectory.jet(t + h).col(1) - trajectory.jet(t - h).col(1)) / (2 * h);
+    const Eigen::Vector3d dv =
+        (trajectory.jet(t + h).col(1) - trajectory.jet(t - h).col(1)) / (2 * h);
     EXPECT_LT((dv - J.col(2)).cwiseAbs().maxCoeff(), 1e-4) << "t=" << t;
   }
 }

@@ -150,8 +150,9 @@ TEST(NloptSolver, HonoursTheNewXContract) {
   for (const char* algorithm : {"slsqp", "auglag_lbfgs", "mma"}) {
     NloptTutorial inner_tutorial;
     Hs071 inner_hs;
-    nlp::Problem& inner = std::string(algorithm) == "mma" ? static_cast<nlp::Problem&>(inner_tutorial)
-                                                          : static_cast<nlp::Problem&>(inner_hs);
+    nlp::Problem& inner = std::string(algorithm) == "mma"
+                              ? static_cast<nlp::Problem&>(inner_tutorial)
+                              : static_cast<nlp::Problem&>(inner_hs);
     FaultyProblem problem(inner, FaultyProblem::Fault::kNone, 0);
     const nlp::SolveResult r = solve_with_nlopt(problem, nlopt_options(algorithm, 5000));
     EXPECT_TRUE(nlp::succeeded(r.status)) << algorithm << ": " << r.message;

@@ -1,11 +1,12 @@
 // FullCollocationNlp: conventional full-state direct collocation of a PlanningProblem, the
 // baseline the paper compares its flat formulation with (Sec. 7.1: "(10 + 3) * 25 = 325"
-// variables). docs/full-collocation.md states the NLP; the equation tags (FC1)-(FC9) refer to it.
+// variables). docs/full-collocation.md states the NLP; the equation tags (FC1)-(FC10) refer to it.
 //
 // Unknowns, at n ascending Chebyshev-Gauss-Lobatto points tau_k (eq. (35)) of [t0, t0 + T]:
 //
-//   z_k = (X_k, U_k) in R^13,  X = (x, x', y, y', z, z', theta, theta', phi, phi'),  U = (u1, u2, u3)
-//   (and the horizon T when it is free), variable j = 13 k + component, T last.        (FC1)
+//   z_k = (X_k, U_k) in R^13,  X = (x, x', y, y', z, z', theta, theta', phi, phi'),
+//   U = (u1, u2, u3), and the horizon T when it is free; variable j = 13 k + component, T last
+//                                                                                         (FC1)
 //
 // Constraints:
 //   sum_j D_kj X_j - (T/2) f(X_k, U_k) = 0    k = 0..n-1, model (7)-(11) as defects    (FC2)
@@ -25,13 +26,14 @@
 //
 // Costs (FC8), with Clenshaw-Curtis weights w_k (C4) and a_k = f_v(X_k, U_k) = (x'', y'', z'')_k:
 //   min derivative of order q (2, 3, 4):  J = (T/2) sum_k w_k |((2/T) D)^(q-2) a|_k^2
-//                                           = (2/T)^(2q-5) sum_axes a^T Q a,  Q = (D^(q-2))^T W D^(q-2)
+//       = (2/T)^(2q-5) sum_axes a^T Q a,  Q = (D^(q-2))^T W D^(q-2)
 //   min effort (118):                     J = (T/2) sum_k w_k (w1 u1_k^2 + w2 u2_k^2 + w3 u3_k^2)
 //   min time (117):                       J = T   (needs a free horizon)
 //
 // Derivatives are exact: the nonlinear node functions (accelerations, lift, obstacles) are
 // evaluated on autodiff::Dual2 numbers; the jerk/snap cost couples every pair of nodes through Q:
-//   d2J/dy_i dy_j = c [ 2 Q_ij sum_axes grad a_i grad a_j^T + delta_ij 2 sum_axes (Q a)_i Hess a_i ]
+//   d2J/dy_i dy_j = c [2 Q_ij sum_axes grad a_i grad a_j^T
+//                      + delta_ij 2 sum_axes (Q a)_i Hess a_i]
 // with y_k = (theta_k, phi_k, u1_k) and c = (2/T)^(2q-5). Structures (Jacobian, lower-triangle
 // Hessian) are built once; callbacks only fill preallocated arrays and never allocate or throw.
 #pragma once
@@ -66,7 +68,8 @@ namespace detail {
 class SlotTable {
  public:
   int slot(int row, int col) {
-    const auto [it, inserted] = index_.try_emplace({row, col}, static_cast<int>(pattern_.rows.size()));
+    const auto [it, inserted] =
+        index_.try_emplace({row, col}, static_cast<int>(pattern_.rows.size()));
     if (inserted) {
       pattern_.rows.push_back(row);
       pattern_.cols.push_back(col);
@@ -124,8 +127,8 @@ class FullCollocationNlp final : public nlp::Problem {
     std::sort(sites_.begin(), sites_.end());
     sites_.erase(std::unique(sites_.begin(), sites_.end()), sites_.end());
     for (const FullCollocationSite& site : sites_) {
-      const bool obstacle = site.obstacle >= 0 &&
-                            site.obstacle < static_cast<int>(problem_.obstacles.size());
+      const bool obstacle =
+          site.obstacle >= 0 && site.obstacle < static_cast<int>(problem_.obstacles.size());
       const bool box = site.obstacle < 0 && site.axis >= 0 && site.axis < 3;
       require((obstacle || box) && std::isfinite(site.tau) && site.tau >= -1.0 && site.tau <= 1.0,
               "full collocation site: expected an obstacle index or an axis, and tau in [-1, 1]");
@@ -375,7 +378,9 @@ class FullCollocationNlp final : public nlp::Problem {
     if (!update(x, new_x)) return false;
     const double T = horizon(x);
     switch (problem_.cost.kind) {
-      case CostKind::kMinTime: *f = T; break;
+      case CostKind::kMinTime:
+        *f = T;
+        break;
       case CostKind::kMinEffort: {
         const Eigen::Vector3d& w = problem_.cost.effort_weights;
         double s = 0.0;
@@ -390,7 +395,9 @@ class FullCollocationNlp final : public nlp::Problem {
         *f = 0.5 * T * s;
         break;
       }
-      case CostKind::kMinDerivative: *f = cost_factor(T) * quadratic_sum(); break;
+      case CostKind::kMinDerivative:
+        *f = cost_factor(T) * quadratic_sum();
+        break;
     }
     return std::isfinite(*f);
   }
@@ -401,7 +408,9 @@ class FullCollocationNlp final : public nlp::Problem {
     for (int j = 0; j < nv; ++j) grad[j] = 0.0;
     const double T = horizon(x);
     switch (problem_.cost.kind) {
-      case CostKind::kMinTime: grad[horizon_variable()] = 1.0; break;
+      case CostKind::kMinTime:
+        grad[horizon_variable()] = 1.0;
+        break;
       case CostKind::kMinEffort: {
         const Eigen::Vector3d& w = problem_.cost.effort_weights;
         double s = 0.0;
@@ -527,7 +536,8 @@ class FullCollocationNlp final : public nlp::Problem {
       for (int k = 1; k < n_ - 1; ++k) {
         const autodiff::Dual2<3> h = obstacle_dual(x, o, k);
         const auto& s = obstacle_slots_[o][static_cast<std::size_t>(k)];
-        for (int w = 0; w < 3; ++w) values[s[static_cast<std::size_t>(w)]] += h.g[static_cast<std::size_t>(w)];
+        for (int w = 0; w < 3; ++w)
+          values[s[static_cast<std::size_t>(w)]] += h.g[static_cast<std::size_t>(w)];
       }
     }
     for (std::size_t i = 0; i < sites_.size(); ++i) {
@@ -598,7 +608,8 @@ class FullCollocationNlp final : public nlp::Problem {
     for (int k = 0; k < n_; ++k, ++row) {
       const auto& att = attitude_slots_[static_cast<std::size_t>(k)];
       for (int h = 0; h < 6; ++h) {
-        values[att[static_cast<std::size_t>(h)]] += lambda[row] * acc_[k][2].h[static_cast<std::size_t>(h)];
+        values[att[static_cast<std::size_t>(h)]] +=
+            lambda[row] * acc_[k][2].h[static_cast<std::size_t>(h)];
       }
     }
     if (has_speed_) {
@@ -636,11 +647,13 @@ class FullCollocationNlp final : public nlp::Problem {
     // Cost.
     if (sigma != 0.0) {
       switch (problem_.cost.kind) {
-        case CostKind::kMinTime: break;
+        case CostKind::kMinTime:
+          break;
         case CostKind::kMinEffort: {
           const Eigen::Vector3d& w = problem_.cost.effort_weights;
           for (int k = 0; k < n_; ++k) {
-            values[attitude_slots_[static_cast<std::size_t>(k)][5]] += sigma * T * weights_[k] * w[0];
+            values[attitude_slots_[static_cast<std::size_t>(k)][5]] +=
+                sigma * T * weights_[k] * w[0];
             values[torque_slots_[static_cast<std::size_t>(k)][0]] += sigma * T * weights_[k] * w[1];
             values[torque_slots_[static_cast<std::size_t>(k)][1]] += sigma * T * weights_[k] * w[2];
             if (free_horizon_) {
@@ -653,7 +666,9 @@ class FullCollocationNlp final : public nlp::Problem {
           }
           break;
         }
-        case CostKind::kMinDerivative: add_derivative_cost_hessian(x, sigma, values); break;
+        case CostKind::kMinDerivative:
+          add_derivative_cost_hessian(x, sigma, values);
+          break;
       }
     }
     for (int s = 0; s < nnz; ++s) {
@@ -697,14 +712,14 @@ class FullCollocationNlp final : public nlp::Problem {
 
  private:
   struct DefectSlots {
-    std::vector<int> linear;        // n slots: columns X_(j, i), j = 0..n-1
+    std::vector<int> linear;         // n slots: columns X_(j, i), j = 0..n-1
     std::array<int, 3> nonlinear{};  // columns of df_i/dz_k (see build_structure)
     int horizon = -1;
   };
 
   static std::string component_name(int c) {
-    static const char* names[kNodeSize] = {"x",     "x'",     "y",  "y'", "z",  "z'", "theta",
-                                           "theta'", "phi",   "phi'", "u1", "u2", "u3"};
+    static const char* names[kNodeSize] = {"x",      "x'",  "y",    "y'", "z",  "z'", "theta",
+                                           "theta'", "phi", "phi'", "u1", "u2", "u3"};
     return names[c];
   }
 
@@ -775,13 +790,16 @@ class FullCollocationNlp final : public nlp::Problem {
     const BoundsSpec& b = problem_.bounds;
     auto check = [&](const State& X, const char* which) {
       using namespace state_index;
-      require(X.allFinite(), std::string("full collocation: the ") + which + " state is not finite");
+      require(X.allFinite(),
+              std::string("full collocation: the ") + which + " state is not finite");
       for (int a = 0; a < 3; ++a) {
         const double p = X[2 * a];
         require(p >= b.position_min[a] && p <= b.position_max[a],
                 std::string("full collocation: the ") + which + " position is outside the box");
       }
-      auto inside = [](double value, const Interval& i) { return value >= i.min && value <= i.max; };
+      auto inside = [](double value, const Interval& i) {
+        return value >= i.min && value <= i.max;
+      };
       require(inside(X[kTheta], b.pitch) && inside(X[kPhi], b.roll) &&
                   inside(X[kThetaDot], b.pitch_rate) && inside(X[kPhiDot], b.roll_rate),
               std::string("full collocation: the ") + which +
@@ -812,15 +830,30 @@ class FullCollocationNlp final : public nlp::Problem {
         const int row = kStates * k + i;
         DefectSlots& s = defect_slots_[static_cast<std::size_t>(row)];
         s.linear.resize(static_cast<std::size_t>(n_));
-        for (int j = 0; j < n_; ++j) s.linear[static_cast<std::size_t>(j)] = J.slot(row, state_variable(j, i));
+        for (int j = 0; j < n_; ++j)
+          s.linear[static_cast<std::size_t>(j)] = J.slot(row, state_variable(j, i));
         switch (i) {
-          case kX: s.nonlinear[0] = J.slot(row, state_variable(k, kVx)); break;
-          case kY: s.nonlinear[0] = J.slot(row, state_variable(k, kVy)); break;
-          case kZ: s.nonlinear[0] = J.slot(row, state_variable(k, kVz)); break;
-          case kTheta: s.nonlinear[0] = J.slot(row, state_variable(k, kThetaDot)); break;
-          case kPhi: s.nonlinear[0] = J.slot(row, state_variable(k, kPhiDot)); break;
-          case kThetaDot: s.nonlinear[0] = J.slot(row, input_variable(k, 1)); break;
-          case kPhiDot: s.nonlinear[0] = J.slot(row, input_variable(k, 2)); break;
+          case kX:
+            s.nonlinear[0] = J.slot(row, state_variable(k, kVx));
+            break;
+          case kY:
+            s.nonlinear[0] = J.slot(row, state_variable(k, kVy));
+            break;
+          case kZ:
+            s.nonlinear[0] = J.slot(row, state_variable(k, kVz));
+            break;
+          case kTheta:
+            s.nonlinear[0] = J.slot(row, state_variable(k, kThetaDot));
+            break;
+          case kPhi:
+            s.nonlinear[0] = J.slot(row, state_variable(k, kPhiDot));
+            break;
+          case kThetaDot:
+            s.nonlinear[0] = J.slot(row, input_variable(k, 1));
+            break;
+          case kPhiDot:
+            s.nonlinear[0] = J.slot(row, input_variable(k, 2));
+            break;
           default:  // kVx, kVy, kVz: (theta, phi, u1); x'' and y'' do not all depend on theta,
                     // but a structural zero costs nothing and keeps the code uniform.
             for (int v = 0; v < 3; ++v) {
@@ -847,7 +880,8 @@ class FullCollocationNlp final : public nlp::Problem {
         s[2] = J.slot(row, state_variable(k, kVz));
       }
     }
-    obstacle_slots_.assign(surfaces_.size(), std::vector<std::array<int, 3>>(static_cast<std::size_t>(n_)));
+    obstacle_slots_.assign(surfaces_.size(),
+                           std::vector<std::array<int, 3>>(static_cast<std::size_t>(n_)));
     for (std::size_t o = 0; o < surfaces_.size(); ++o) {
       for (int k = 1; k < n_ - 1; ++k, ++row) {
         auto& s = obstacle_slots_[o][static_cast<std::size_t>(k)];
@@ -875,8 +909,8 @@ class FullCollocationNlp final : public nlp::Problem {
     const std::array<int, 3> position_components{kX, kY, kZ};
     for (int k = 0; k < n_; ++k) {
       for (std::size_t e = 0; e < 6; ++e) {
-        attitude_slots_[static_cast<std::size_t>(k)][e] =
-            H.symmetric_slot(attitude_variable(k, tri[e].first), attitude_variable(k, tri[e].second));
+        attitude_slots_[static_cast<std::size_t>(k)][e] = H.symmetric_slot(
+            attitude_variable(k, tri[e].first), attitude_variable(k, tri[e].second));
       }
       if (k > 0 && k < n_ - 1 && !surfaces_.empty()) {
         for (std::size_t e = 0; e < 6; ++e) {
@@ -904,7 +938,8 @@ class FullCollocationNlp final : public nlp::Problem {
           ts[static_cast<std::size_t>(c)] = H.symmetric_slot(T_index, state_variable(k, c));
         }
         for (int i = 0; i < kInputs; ++i) {
-          ts[static_cast<std::size_t>(kStates + i)] = H.symmetric_slot(T_index, input_variable(k, i));
+          ts[static_cast<std::size_t>(kStates + i)] =
+              H.symmetric_slot(T_index, input_variable(k, i));
         }
       }
     }
@@ -973,7 +1008,8 @@ class FullCollocationNlp final : public nlp::Problem {
       for (int a = 0; a < 3; ++a) {
         for (int i = 0; i < n_; ++i) {
           double s = 0.0;
-          for (int j = 0; j < n_; ++j) s += Q_(i, j) * acc_[static_cast<std::size_t>(j)][static_cast<std::size_t>(a)].v;
+          for (int j = 0; j < n_; ++j)
+            s += Q_(i, j) * acc_[static_cast<std::size_t>(j)][static_cast<std::size_t>(a)].v;
           qa_[static_cast<std::size_t>(a)][static_cast<std::size_t>(i)] = s;
         }
       }
@@ -1008,8 +1044,10 @@ class FullCollocationNlp final : public nlp::Problem {
           double h = 0.0;
           for (int a = 0; a < 3; ++a) {
             const auto& d = acc[static_cast<std::size_t>(a)];
-            h += 2.0 * Q_(k, k) * d.g[static_cast<std::size_t>(p)] * d.g[static_cast<std::size_t>(r)] +
-                 2.0 * qa_[static_cast<std::size_t>(a)][static_cast<std::size_t>(k)] * d.h[static_cast<std::size_t>(e)];
+            h += 2.0 * Q_(k, k) * d.g[static_cast<std::size_t>(p)] *
+                     d.g[static_cast<std::size_t>(r)] +
+                 2.0 * qa_[static_cast<std::size_t>(a)][static_cast<std::size_t>(k)] *
+                     d.h[static_cast<std::size_t>(e)];
           }
           values[att[static_cast<std::size_t>(e)]] += c * h;
         }
@@ -1044,9 +1082,11 @@ class FullCollocationNlp final : public nlp::Problem {
           double g = 0.0;
           for (int a = 0; a < 3; ++a) {
             g += 2.0 * qa_[static_cast<std::size_t>(a)][static_cast<std::size_t>(k)] *
-                 acc_[static_cast<std::size_t>(k)][static_cast<std::size_t>(a)].g[static_cast<std::size_t>(v)];
+                 acc_[static_cast<std::size_t>(k)][static_cast<std::size_t>(a)]
+                     .g[static_cast<std::size_t>(v)];
           }
-          const int component = v == 0 ? state_index::kTheta : (v == 1 ? state_index::kPhi : kStates);
+          const int component =
+              v == 0 ? state_index::kTheta : (v == 1 ? state_index::kPhi : kStates);
           values[ts[static_cast<std::size_t>(component)]] += -(e / T) * c * g;
         }
       }
@@ -1073,7 +1113,8 @@ class FullCollocationNlp final : public nlp::Problem {
   }
 
   static int position_variable(int k, int a) {
-    return state_variable(k, a == 0 ? state_index::kX : (a == 1 ? state_index::kY : state_index::kZ));
+    return state_variable(k,
+                          a == 0 ? state_index::kX : (a == 1 ? state_index::kY : state_index::kZ));
   }
 
   // P(tau_s) = sum_k l_k(tau_s) p_k
@@ -1081,7 +1122,8 @@ class FullCollocationNlp final : public nlp::Problem {
     Eigen::Vector3d P = Eigen::Vector3d::Zero();
     const std::vector<double>& l = site_basis_[i];
     for (int k = 0; k < n_; ++k) {
-      for (int a = 0; a < 3; ++a) P[a] += l[static_cast<std::size_t>(k)] * x[position_variable(k, a)];
+      for (int a = 0; a < 3; ++a)
+        P[a] += l[static_cast<std::size_t>(k)] * x[position_variable(k, a)];
     }
     return P;
   }

@@ -135,8 +135,8 @@ inline DenseCheck check_full_collocation_grid(const PlanningProblem& problem,
         const double gr = x > 0.0 ? s.exponents[a] * xp / (x * s.semi_axes[a]) : 0.0;
         grad2 += gr * gr;
       }
-      const double proxy =
-          grad2 > 0.0 ? (sum - s.level) / std::sqrt(grad2) : -std::numeric_limits<double>::infinity();
+      const double proxy = grad2 > 0.0 ? (sum - s.level) / std::sqrt(grad2)
+                                       : -std::numeric_limits<double>::infinity();
       if (proxy < best_proxy) best_proxy = proxy, best_g = g;
     }
     double lo = grid[best_g == 0 ? 0 : best_g - 1], hi = grid[std::min(ng - 1, best_g + 1)];
@@ -186,9 +186,11 @@ inline std::vector<double> refinement_taus(const std::vector<double>& violated,
     // a run: consecutive grid points
     std::size_t j = i;
     auto grid_index = [&grid](double tau) {
-      return static_cast<std::size_t>(std::lower_bound(grid.begin(), grid.end(), tau) - grid.begin());
+      return static_cast<std::size_t>(std::lower_bound(grid.begin(), grid.end(), tau) -
+                                      grid.begin());
     };
-    while (j + 1 < violated.size() && grid_index(violated[j + 1]) == grid_index(violated[j]) + 1) ++j;
+    while (j + 1 < violated.size() && grid_index(violated[j + 1]) == grid_index(violated[j]) + 1)
+      ++j;
     const std::size_t length = j - i + 1;
     const std::size_t count = std::min<std::size_t>(length, kFullCollocationSitesPerRun);
     for (std::size_t c = 0; c < count; ++c) {
@@ -226,8 +228,8 @@ inline FullCollocationOutcome run_full_collocation_start(
   out.nlp = std::make_unique<FullCollocationNlp>(problem);
   // The flat planner's guess for this path (same spline, same fit), mapped to nodes.
   const double T0 = out.nlp->initial_horizon();
-  const KnotVector knots = KnotVector::clamped_uniform(problem.spline.intervals, problem.spline.order,
-                                                       problem.spline.smoothness);
+  const KnotVector knots = KnotVector::clamped_uniform(
+      problem.spline.intervals, problem.spline.order, problem.spline.smoothness);
   const FlatTrajectory guess(knots, fit_control_points(problem, knots, path, T0), problem.t0,
                              problem.t0 + T0);
   out.nlp->set_start_point(
@@ -254,7 +256,8 @@ inline FullCollocationOutcome run_full_collocation_start(
     out.setup_seconds += seconds_between(t, Clock::now());
     if (out.verified || !problem.verify.refine) return out;
     if (out.refinements >= problem.verify.max_refinements) {
-      out.note = "refinement limit (" + std::to_string(problem.verify.max_refinements) + ") reached";
+      out.note =
+          "refinement limit (" + std::to_string(problem.verify.max_refinements) + ") reached";
       return out;
     }
     // New sites where obstacles or the position box are violated between the nodes.
@@ -269,7 +272,8 @@ inline FullCollocationOutcome run_full_collocation_start(
         other_violations |= !out.check.violated[f].empty();
         continue;
       }
-      for (double tau : refinement_taus(out.check.violated[f], out.check.violation_peaks[f], grid)) {
+      for (double tau :
+           refinement_taus(out.check.violated[f], out.check.violation_peaks[f], grid)) {
         FullCollocationSite site;
         site.tau = tau;
         if (fam.kind == ConstraintFamilyKind::kObstacle) {
@@ -396,10 +400,10 @@ inline PlanResult plan_full_collocation(const PlanningProblem& problem,
         const bool warn = problem.verify.on_violation == OnViolation::kWarn;
         result.status = warn ? PlanStatus::kUnverified : PlanStatus::kVerificationFailed;
         result.has_trajectory = warn;
-        result.message = std::string(warn ? "UNVERIFIED (on_violation: warn): "
-                                          : "dense-grid check failed: ") +
-                         detail::describe(b.check.report.worst) + refinements +
-                         (b.note.empty() ? "" : "; " + b.note) + starts_note;
+        result.message =
+            std::string(warn ? "UNVERIFIED (on_violation: warn): " : "dense-grid check failed: ") +
+            detail::describe(b.check.report.worst) + refinements +
+            (b.note.empty() ? "" : "; " + b.note) + starts_note;
       }
     }
     if (result.has_trajectory && sized) {

@@ -3,8 +3,8 @@
 //
 // The NLP's unknowns are the states X_k and inputs U_k of model (7)-(11) at n ascending
 // Chebyshev-Gauss-Lobatto points t_k. Between them the trajectory is the Chebyshev (barycentric)
-// interpolant of degree n - 1 (spline/chebyshev.hpp, (C2)). The flat-output jet is built the way the
-// pseudospectral method sees it (docs/full-collocation.md, eq. (FC9)):
+// interpolant of degree n - 1 (spline/chebyshev.hpp, (C2)). The flat-output jet is built the way
+// the pseudospectral method sees it (docs/full-collocation.md, eq. (FC9)):
 //
 //   F(t)    = p[x_k, y_k, z_k](t)            positions of the nodes
 //   F'(t)   = p[vx_k, vy_k, vz_k](t)         velocity states

@@ -55,8 +55,8 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
 #include <nlopt.h>
+#include <Eigen/Core>
 
 #include "flatquad/nlp/problem.hpp"
 
@@ -108,8 +108,9 @@ class NloptBridge {
                std::to_string(lo) + ", " + std::to_string(hi) + "]";
       }
       if (lo == hi) {
-        if (!std::isfinite(lo)) return "equality constraint " + problem_.constraint_name(i) +
-                                       " has an infinite right-hand side";
+        if (!std::isfinite(lo))
+          return "equality constraint " + problem_.constraint_name(i) +
+                 " has an infinite right-hand side";
         equality_rows_.push_back({i, 1.0, lo});
         continue;
       }
@@ -338,8 +339,8 @@ class NloptBridge {
     }
     if (grad) {
       if (!problem_.jacobian(x_full_.data(), false, jacobian_values_.data())) {
-        fail(Failure::kEvaluation, std::string("the Jacobian of the ") + what +
-                                       " could not be evaluated");
+        fail(Failure::kEvaluation,
+             std::string("the Jacobian of the ") + what + " could not be evaluated");
         std::fill(result, result + m, HUGE_VAL);
         return;
       }
@@ -349,8 +350,7 @@ class NloptBridge {
       }
       for (std::size_t k = 0; k < static_cast<std::size_t>(m) * nf; ++k) {
         if (!std::isfinite(grad[k])) {
-          fail(Failure::kEvaluation, std::string("the Jacobian of the ") + what +
-                                         " is not finite");
+          fail(Failure::kEvaluation, std::string("the Jacobian of the ") + what + " is not finite");
           std::fill(result, result + m, HUGE_VAL);
           return;
         }
@@ -394,18 +394,30 @@ inline std::string format_number(double v) {
 
 inline std::string nlopt_result_words(nlopt_result r) {
   switch (r) {
-    case NLOPT_SUCCESS: return "NLOPT_SUCCESS: generic success";
-    case NLOPT_STOPVAL_REACHED: return "NLOPT_STOPVAL_REACHED: objective reached stopval";
-    case NLOPT_FTOL_REACHED: return "NLOPT_FTOL_REACHED: objective change below ftol";
-    case NLOPT_XTOL_REACHED: return "NLOPT_XTOL_REACHED: step below xtol";
-    case NLOPT_MAXEVAL_REACHED: return "NLOPT_MAXEVAL_REACHED: evaluation limit reached";
-    case NLOPT_MAXTIME_REACHED: return "NLOPT_MAXTIME_REACHED: time limit reached";
-    case NLOPT_FAILURE: return "NLOPT_FAILURE: generic failure";
-    case NLOPT_INVALID_ARGS: return "NLOPT_INVALID_ARGS: invalid arguments";
-    case NLOPT_OUT_OF_MEMORY: return "NLOPT_OUT_OF_MEMORY: out of memory";
-    case NLOPT_ROUNDOFF_LIMITED: return "NLOPT_ROUNDOFF_LIMITED: roundoff errors limited progress";
-    case NLOPT_FORCED_STOP: return "NLOPT_FORCED_STOP: stopped by the caller";
-    default: return "NLopt result " + std::to_string(static_cast<int>(r));
+    case NLOPT_SUCCESS:
+      return "NLOPT_SUCCESS: generic success";
+    case NLOPT_STOPVAL_REACHED:
+      return "NLOPT_STOPVAL_REACHED: objective reached stopval";
+    case NLOPT_FTOL_REACHED:
+      return "NLOPT_FTOL_REACHED: objective change below ftol";
+    case NLOPT_XTOL_REACHED:
+      return "NLOPT_XTOL_REACHED: step below xtol";
+    case NLOPT_MAXEVAL_REACHED:
+      return "NLOPT_MAXEVAL_REACHED: evaluation limit reached";
+    case NLOPT_MAXTIME_REACHED:
+      return "NLOPT_MAXTIME_REACHED: time limit reached";
+    case NLOPT_FAILURE:
+      return "NLOPT_FAILURE: generic failure";
+    case NLOPT_INVALID_ARGS:
+      return "NLOPT_INVALID_ARGS: invalid arguments";
+    case NLOPT_OUT_OF_MEMORY:
+      return "NLOPT_OUT_OF_MEMORY: out of memory";
+    case NLOPT_ROUNDOFF_LIMITED:
+      return "NLOPT_ROUNDOFF_LIMITED: roundoff errors limited progress";
+    case NLOPT_FORCED_STOP:
+      return "NLOPT_FORCED_STOP: stopped by the caller";
+    default:
+      return "NLopt result " + std::to_string(static_cast<int>(r));
   }
 }
 
@@ -523,8 +535,8 @@ inline nlp::SolveResult solve_with_nlopt(nlp::Problem& problem, const nlp::Solve
   if (!ok) {
     const char* why = nlopt_get_errmsg(opt);
     return finish(nlp::SolveStatus::kInvalidProblem,
-                  std::string("NLopt rejected the problem set-up") + (why ? ": " + std::string(why)
-                                                                            : std::string()));
+                  std::string("NLopt rejected the problem set-up") +
+                      (why ? ": " + std::string(why) : std::string()));
   }
 
   double f_opt = HUGE_VAL;
@@ -549,8 +561,8 @@ inline nlp::SolveResult solve_with_nlopt(nlp::Problem& problem, const nlp::Solve
   }
   result.objective = evaluated ? f : f_opt;
   const bool feasible = result.max_constraint_violation <= options.constraint_tolerance;
-  const bool nearly_feasible =
-      result.max_constraint_violation <= kNloptAcceptableViolationFactor * options.constraint_tolerance;
+  const bool nearly_feasible = result.max_constraint_violation <=
+                               kNloptAcceptableViolationFactor * options.constraint_tolerance;
 
   // A callback failure decides the status whatever NLopt made of the forced stop (AUGLAG reports
   // the stop of its subsidiary optimizer as a generic failure).
@@ -587,7 +599,8 @@ inline nlp::SolveResult solve_with_nlopt(nlp::Problem& problem, const nlp::Solve
     case NLOPT_MAXEVAL_REACHED:
       return finish(nlp::SolveStatus::kMaxIterations,
                     words + " after " + std::to_string(result.iterations) + " evaluations");
-    case NLOPT_MAXTIME_REACHED: return finish(nlp::SolveStatus::kMaxTime, words);
+    case NLOPT_MAXTIME_REACHED:
+      return finish(nlp::SolveStatus::kMaxTime, words);
     case NLOPT_FORCED_STOP:
       return finish(nlp::SolveStatus::kInternalError, words + ": stopped without a recorded cause");
     case NLOPT_FAILURE:
@@ -597,9 +610,12 @@ inline nlp::SolveResult solve_with_nlopt(nlp::Problem& problem, const nlp::Solve
                           detail::format_number(result.max_constraint_violation));
       }
       return finish(nlp::SolveStatus::kNumericalError, words);
-    case NLOPT_INVALID_ARGS: return finish(nlp::SolveStatus::kInvalidProblem, words);
-    case NLOPT_OUT_OF_MEMORY: return finish(nlp::SolveStatus::kInternalError, words);
-    default: return finish(nlp::SolveStatus::kInternalError, words);
+    case NLOPT_INVALID_ARGS:
+      return finish(nlp::SolveStatus::kInvalidProblem, words);
+    case NLOPT_OUT_OF_MEMORY:
+      return finish(nlp::SolveStatus::kInternalError, words);
+    default:
+      return finish(nlp::SolveStatus::kInternalError, words);
   }
 }
 

@@ -1,16 +1,17 @@
 // Chebyshev pseudospectral tools on the Chebyshev-Gauss-Lobatto (CGL) points of eq. (35):
 // barycentric weights, the differentiation matrix, Clenshaw-Curtis quadrature weights and
-// barycentric interpolation. The full-state collocation baseline (planning/full_collocation_nlp.hpp,
-// docs/full-collocation.md) is built on them.
+// barycentric interpolation. The full-state collocation baseline
+// (planning/full_collocation_nlp.hpp, docs/full-collocation.md) is built on them.
 //
 // Everything works on the n CGL points in increasing order, tau_k = -cos(pi k / (n - 1)), the
 // order chebyshev_gauss_lobatto_points(n) returns (the paper's eq. (35) lists them decreasingly).
 //
-//   barycentric weights       w_k = (-1)^k delta_k,  delta_0 = delta_(n-1) = 1/2, else 1   (C1)
-//   interpolant               p(tau) = sum_k w_k f_k / (tau - tau_k) / sum_k w_k / (tau - tau_k)  (C2)
-//   differentiation matrix    D_kj = (w_j / w_k) / (tau_k - tau_j)  (j != k),
-//                             D_kk = -sum_(j != k) D_kj                                    (C3)
-//   Clenshaw-Curtis           integral_(-1)^1 f dtau ~= sum_k c_k f(tau_k)                 (C4)
+//   (C1) barycentric weights   w_k = (-1)^k delta_k,  delta_0 = delta_(n-1) = 1/2, else 1
+//   (C2) interpolant           p(tau) = [sum_k w_k f_k / (tau - tau_k)]
+//                                       / [sum_k w_k / (tau - tau_k)]
+//   (C3) differentiation       D_kj = (w_j / w_k) / (tau_k - tau_j)  (j != k),
+//                              D_kk = -sum_(j != k) D_kj
+//   (C4) Clenshaw-Curtis       integral_(-1)^1 f dtau ~= sum_k c_k f(tau_k)
 //
 // (D f)_k is the exact derivative at tau_k of the interpolating polynomial of degree n - 1, so D
 // differentiates polynomials of degree < n exactly; (C4) integrates them exactly. The diagonal of
