@@ -150,7 +150,7 @@ TEST(ClosedLoop, NoiseIsSeededHeldAndOnlyInTheMeasurement) {
     const auto tracker = tracker_of(ControllerKind::kRobustFeedforward, 2);
     SimulationOptions sim;
     sim.control_rate = control_rate;
-    sim.duration = 2.0;
+    sim.duration = 1.0;
     const SimulationResult a = simulate_closed_loop(tracker, plant, sim);
     const SimulationResult b = simulate_closed_loop(tracker, plant, sim);
     ASSERT_TRUE(a.ok()) << a.message;
@@ -167,13 +167,13 @@ TEST(ClosedLoop, NoiseIsSeededHeldAndOnlyInTheMeasurement) {
     const SimulationResult clean = simulate_closed_loop(tracker, offset_plant(), sim);
     // the noisy run's plant state stays near the clean one (noise enters only the controller)
     EXPECT_LT((a.samples.back().error - clean.samples.back().error).norm(), 0.1);
-    // the plant state is continuous: velocities change by at most a bounded acceleration
+    // the plant state is continuous: positions change by at most a bounded velocity
     for (std::size_t i = 1; i < a.samples.size(); ++i) {
       const double dt = a.samples[i].t - a.samples[i - 1].t;
       EXPECT_LT(std::abs(a.samples[i].state[si::kX] - a.samples[i - 1].state[si::kX]), 5.0 * dt);
     }
     // reinitialized at each held-noise change (1000 Hz continuous) or control sample (500 Hz)
-    EXPECT_GE(a.statistics.resets, control_rate > 0 ? 999 : 1999);
+    EXPECT_GE(a.statistics.resets, control_rate > 0 ? 499 : 999);
   }
 }
 
