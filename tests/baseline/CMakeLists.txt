@@ -2,9 +2,11 @@
 # full-state collocation NLP and its comparison with the flat formulation.
 flatquad_add_test(test_chebyshev LABEL fast SOURCES test_chebyshev.cpp)
 if(TARGET flatquad::nlopt)
-  flatquad_add_test(test_nlopt_solver LABEL fast SOURCES test_nlopt_solver.cpp LIBS flatquad::nlopt)
+  flatquad_add_test(test_nlopt_solver LABEL fast SOURCES test_nlopt_solver.cpp allocation_counter.cpp
+    LIBS flatquad::nlopt)
 endif()
-flatquad_add_test(test_full_collocation_nlp LABEL fast SOURCES test_full_collocation_nlp.cpp)
+flatquad_add_test(test_full_collocation_nlp LABEL fast SOURCES test_full_collocation_nlp.cpp
+  allocation_counter.cpp)
 if(TARGET flatquad::ipopt AND TARGET flatquad::cvode)
   flatquad_add_test(test_full_collocation_solve LABEL slow SOURCES test_full_collocation_solve.cpp
     LIBS flatquad::ipopt flatquad::cvode)

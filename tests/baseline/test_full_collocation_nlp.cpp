@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "allocation_counter.hpp"
+
 #include "flatquad/model/quadrotor_model.hpp"
 #include "flatquad/planning/full_collocation_nlp.hpp"
 #include "nlp_derivative_check.hpp"
@@ -117,6 +119,31 @@ TEST_P(FullCollocationDerivatives, MatchFiniteDifferences) {
 
 INSTANTIATE_TEST_SUITE_P(Costs, FullCollocationDerivatives, ::testing::ValuesIn(derivative_cases()),
                          [](const auto& info) { return info.param.name; });
+
+TEST(FullCollocationNlp, EvaluationsDoNotAllocate) {
+  for (const Case& c : derivative_cases()) {
+    FullCollocationNlp nlp(c.problem, c.nodes, c.sites);
+    const Eigen::VectorXd x = perturbed_start(nlp, 3);
+    const Eigen::VectorXd lambda = random_multipliers(nlp.num_constraints(), 4);
+    Eigen::VectorXd g(nlp.num_constraints()), grad(nlp.num_variables());
+    Eigen::VectorXd jv(nlp.jacobian_sparsity().nonzeros()), hv(nlp.hessian_sparsity().nonzeros());
+    double f = 0.0;
+    const long before = testing::heap_allocations();
+    for (bool new_x : {true, false}) {
+      ASSERT_TRUE(nlp.objective(x.data(), new_x, &f));
+      ASSERT_TRUE(nlp.gradient(x.data(), false, grad.data()));
+      ASSERT_TRUE(nlp.constraints(x.data(), false, g.data()));
+      ASSERT_TRUE(nlp.jacobian(x.data(), false, jv.data()));
+      ASSERT_TRUE(nlp.hessian(x.data(), false, 0.5, lambda.data(), hv.data()));
+    }
+    EXPECT_EQ(testing::heap_allocations() - before, 0) << c.name;
+  }
+  // and the counter works
+  const long before = testing::heap_allocations();
+  auto* probe = new std::vector<double>(3);
+  delete probe;
+  EXPECT_GT(testing::heap_allocations(), before);
+}
 
 TEST(FullCollocationNlp, PaperSizes) {
   // Paper Sec. 7.1: (10 + 3) * 25 = 325 variables.

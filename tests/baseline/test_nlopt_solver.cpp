@@ -1,28 +1,15 @@
 // The NLopt backend (solvers/nlopt_solver.hpp) on problems with known optima, and its failure
 // paths: iteration limit, infeasibility, callbacks that fail, return NaN or throw.
 #include <array>
-#include <atomic>
 #include <cmath>
-#include <cstdlib>
-#include <new>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "allocation_counter.hpp"
+
 #include "classic_problems.hpp"
 #include "flatquad/solvers/nlopt_solver.hpp"
-
-// Counts C++ heap allocations, to check that the callbacks do not allocate.
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace flatquad {
 namespace {
@@ -233,7 +220,7 @@ TEST(NloptSolver, CallbacksDoNotAllocate) {
     std::array<long, 4096> marks{};
     std::size_t count = 0;
     void mark() {
-      if (count < marks.size()) marks[count++] = g_allocations.load();
+      if (count < marks.size()) marks[count++] = testing::heap_allocations();
     }
     bool objective(const double* x, bool n, double* f) override {
       mark();
