@@ -45,6 +45,8 @@ struct Scenario {
 struct LoadOptions {
   bool require_plan = true;   ///< flatquad-plan, or flatquad-track without --plan
   bool require_track = false; ///< flatquad-track
+  /// flatquad-track planning in-process: it tracks B-spline plans, so plan.method must be flat.
+  bool require_flat_method = false;
 };
 
 /// Largest scenario file accepted [bytes].

@@ -397,7 +397,7 @@ void check_sizes(const YamlMap& plan, const PlanningProblem& p) {
 }
 
 PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
-                          const std::string& name) {
+                          const std::string& name, bool require_flat) {
   const YamlMap m = v.map({"horizon", "t0", "cost", "effort_weights", "effort_quadrature_points",
                            "spline", "collocation", "start", "goal", "bounds", "obstacles",
                            "safety_margin", "method", "initial_guess", "solver", "verify"});
@@ -472,6 +472,10 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
     p.method = method->choice({"flat", "full_collocation"}) == "flat"
                    ? PlanningMethod::kFlat
                    : PlanningMethod::kFullCollocation;
+    if (require_flat && p.method != PlanningMethod::kFlat) {
+      method->fail("flatquad-track tracks flat plans (B-splines): expected flat, got " +
+                   method->text() + " (plan with flatquad-plan instead)");
+    }
   }
   if (auto ig = m.find("initial_guess")) {
     const YamlMap gm = ig->map({"kind", "waypoints", "multi_start", "seed"});
@@ -835,7 +839,7 @@ Scenario load_root(const YamlValue& root, const std::string& file, const LoadOpt
   s.problem.name = s.name;
   s.problem.vehicle = load_vehicle(m.at("vehicle"));
   if (auto p = m.find("plan")) {
-    s.problem = load_plan(*p, s.problem.vehicle, s.name);
+    s.problem = load_plan(*p, s.problem.vehicle, s.name, options.require_flat_method);
     s.has_plan = true;
   } else if (options.require_plan) {
     root.fail("missing required key 'plan'");

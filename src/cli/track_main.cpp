@@ -143,7 +143,11 @@ int run(int argc, char** argv) {
       throw cli::InputError({"command line", 0, 0},
                             "-o: expected a directory, got the file '" + out_dir + "'");
     }
-    scenario = cli::load_scenario_file(scenario_path, {plan_file.empty(), true});
+    cli::LoadOptions load;
+    load.require_plan = plan_file.empty();
+    load.require_track = true;
+    load.require_flat_method = plan_file.empty();
+    scenario = cli::load_scenario_file(scenario_path, load);
     if (!controllers.empty()) scenario.track.controllers = parse_controllers(controllers);
     if (!solver.empty()) scenario.problem.solver.name = solver;
     if (!plan_file.empty()) {

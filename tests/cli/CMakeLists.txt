@@ -11,7 +11,8 @@ if(TARGET flatquad-plan AND TARGET flatquad-track)
   target_compile_definitions(test_cli_bad_scenarios PRIVATE ${cli_exes})
   add_dependencies(test_cli_bad_scenarios flatquad-plan flatquad-track)
 
-  flatquad_add_test(test_cli_commands LABEL fast SOURCES test_cli_commands.cpp
+  # Plans and simulates for real (several seconds; minutes under the sanitizers): slow.
+  flatquad_add_test(test_cli_commands LABEL slow SOURCES test_cli_commands.cpp
     LIBS flatquad_cli_core)
   target_compile_definitions(test_cli_commands PRIVATE ${cli_exes})
   add_dependencies(test_cli_commands flatquad-plan flatquad-track)

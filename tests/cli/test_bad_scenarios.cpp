@@ -274,6 +274,11 @@ std::vector<BadCase> cases() {
                        "track.gains.x", "Hurwitz"));
   v.push_back(replaced("alpha of 1", "alpha: 0.4", "alpha: 1.0", "track.robust.alpha", "[0, 1)"));
   v.push_back(replaced("negative epsilon", "epsilon: 0.1", "epsilon: -0.1", "track.robust.epsilon", "> 0"));
+  v.push_back(replaced("tracking a full-collocation plan", "  cost: min_jerk\n",
+                       "  cost: min_jerk\n  method: full_collocation\n", "plan.method",
+                       "tracks flat plans"));
+  v.back().line += 1;
+  v.back().tool = Tool::kTrack;
   v.push_back(replaced("bad control rate", "control_rate: continuous", "control_rate: fast",
                        "track.integrator.control_rate", "continuous"));
   // -- plan files given to flatquad-track --plan

@@ -214,6 +214,45 @@ TEST(ScenarioLoader, ErrorsNameFileLineAndKey) {
   EXPECT_THROW(cli::load_scenario_text(no_track, "x.yaml", {true, true}), cli::InputError);
 }
 
+// A cheap stand-in for the fuzzer: random byte edits, insertions, deletions and truncations of
+// every shipped scenario must either load or be rejected with InputError, never anything else.
+TEST(ScenarioLoader, RandomMutationsOnlyEverRaiseInputError) {
+  std::mt19937 rng(2024);
+  const std::string alphabet = "{}[],:-#&*!|>'\"\n\t 0123456789.eE+-naifx_";
+  int rejected = 0, loaded = 0;
+  for (const auto& e : std::filesystem::directory_iterator(kScenarios)) {
+    if (e.path().extension() != ".yaml") continue;
+    const std::string original = read_file(e.path());
+    for (int trial = 0; trial < 300; ++trial) {
+      std::string text = original;
+      const int edits = 1 + static_cast<int>(rng() % 4);
+      for (int k = 0; k < edits && !text.empty(); ++k) {
+        const std::size_t pos = rng() % text.size();
+        switch (rng() % 5) {
+          case 0: text[pos] = alphabet[rng() % alphabet.size()]; break;
+          case 1: text.insert(pos, 1, alphabet[rng() % alphabet.size()]); break;
+          case 2: text.erase(pos, 1 + rng() % 8); break;
+          case 3: text.resize(pos); break;
+          default: text[pos] = static_cast<char>(rng() % 256); break;
+        }
+      }
+      try {
+        cli::load_scenario_text(text, "mutant.yaml", {true, true});
+        ++loaded;
+      } catch (const cli::InputError& err) {
+        const std::string what = err.what();
+        EXPECT_EQ(what.rfind("mutant.yaml", 0), 0u) << what;
+        EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+        ++rejected;
+      } catch (const std::exception& other) {
+        ADD_FAILURE() << "not an InputError: " << other.what() << "\n--- input:\n" << text;
+      }
+    }
+  }
+  EXPECT_GT(rejected, 0);
+  EXPECT_GT(loaded, 0);
+}
+
 TEST(EditDistance, CountsEditsAndSuggestsOnlyCloseWords) {
   EXPECT_EQ(cli::edit_distance("kitten", "sitting"), 3u);
   EXPECT_EQ(cli::edit_distance("", "abc"), 3u);
