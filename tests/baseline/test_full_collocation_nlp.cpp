@@ -291,6 +291,12 @@ TEST(FullCollocationNlp, RejectsProblemsItCannotPose) {
   EXPECT_THROW(FullCollocationNlp{p}, Error);
   p = testing::paper_simulation_1();
   EXPECT_THROW(FullCollocationNlp(p, 3), Error);
+  try {
+    FullCollocationNlp too_many(p, 100000);
+    ADD_FAILURE() << "expected an Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("between 5 and 400"), std::string::npos) << e.what();
+  }
   p.vehicle.mass = -1.0;
   EXPECT_THROW(FullCollocationNlp{p}, Error);
 }

@@ -112,6 +112,7 @@ class FullCollocationNlp final : public nlp::Problem {
   static constexpr int kStates = 10;
   static constexpr int kInputs = 3;
   static constexpr int kNodeSize = kStates + kInputs;
+  static constexpr int kMaxNodes = 400;
 
   /// Builds the NLP for `problem` on `num_nodes` CGL points (0: problem.collocation.points),
   /// with refinement `sites` between the nodes (sorted, duplicates dropped). Throws Error when the
@@ -732,8 +733,11 @@ class FullCollocationNlp final : public nlp::Problem {
 
   void validate_problem() const {
     problem_.vehicle.validate();
-    require(n_ >= 5 && n_ <= 2000,
-            "full collocation: expected between 5 and 2000 collocation points, got " +
+    // D is dense: the defects alone have 10 n^2 Jacobian entries, the jerk cost (3n)^2 / 2
+    // Hessian entries; 400 nodes is about 2 million of each.
+    require(n_ >= 5 && n_ <= kMaxNodes,
+            "full collocation: expected between 5 and " + std::to_string(kMaxNodes) +
+                " collocation points (the differentiation matrix is dense), got " +
                 std::to_string(n_));
     require(problem_.collocation.nodes == NodeDistribution::kChebyshevGaussLobatto,
             "full collocation: the pseudospectral differentiation matrix needs "
