@@ -83,7 +83,9 @@ inline Eigen::MatrixXd dense_jacobian(nlp::Problem& p, const Eigen::VectorXd& x)
   std::vector<double> v(static_cast<std::size_t>(s.nonzeros()));
   p.jacobian(x.data(), true, v.data());
   Eigen::MatrixXd J = Eigen::MatrixXd::Zero(p.num_constraints(), p.num_variables());
-  for (int k = 0; k < s.nonzeros(); ++k) J(s.rows[static_cast<std::size_t>(k)], s.cols[static_cast<std::size_t>(k)]) += v[static_cast<std::size_t>(k)];
+  for (int k = 0; k < s.nonzeros(); ++k)
+    J(s.rows[static_cast<std::size_t>(k)], s.cols[static_cast<std::size_t>(k)]) +=
+        v[static_cast<std::size_t>(k)];
   return J;
 }
 
@@ -102,8 +104,8 @@ inline Eigen::MatrixXd dense_hessian(nlp::Problem& p, const Eigen::VectorXd& x, 
   return H;
 }
 
-inline Eigen::VectorXd lagrangian_gradient(nlp::Problem& p, const Eigen::VectorXd& x,
-                                           double sigma, const Eigen::VectorXd& lambda) {
+inline Eigen::VectorXd lagrangian_gradient(nlp::Problem& p, const Eigen::VectorXd& x, double sigma,
+                                           const Eigen::VectorXd& lambda) {
   Eigen::VectorXd g(p.num_variables());
   p.gradient(x.data(), true, g.data());
   return sigma * g + dense_jacobian(p, x).transpose() * lambda;
@@ -133,7 +135,9 @@ inline DerivativeErrors finite_difference_errors(nlp::Problem& p, const Eigen::V
     p.constraints(xp.data(), true, gp.data());
     p.constraints(xm.data(), true, gm.data());
     J_fd.col(j) = (gp - gm) / (2 * h);
-    H_fd.col(j) = (lagrangian_gradient(p, xp, sigma, lambda) - lagrangian_gradient(p, xm, sigma, lambda)) / (2 * h);
+    H_fd.col(j) =
+        (lagrangian_gradient(p, xp, sigma, lambda) - lagrangian_gradient(p, xm, sigma, lambda)) /
+        (2 * h);
   }
   e.gradient = (grad - grad_fd).cwiseAbs().maxCoeff() / std::max(1.0, grad.cwiseAbs().maxCoeff());
   if (m > 0) {
@@ -141,7 +145,8 @@ inline DerivativeErrors finite_difference_errors(nlp::Problem& p, const Eigen::V
     // entries outside the declared pattern must vanish
     Eigen::MatrixXd mask = Eigen::MatrixXd::Zero(m, n);
     const nlp::Sparsity& s = p.jacobian_sparsity();
-    for (int k = 0; k < s.nonzeros(); ++k) mask(s.rows[static_cast<std::size_t>(k)], s.cols[static_cast<std::size_t>(k)]) = 1.0;
+    for (int k = 0; k < s.nonzeros(); ++k)
+      mask(s.rows[static_cast<std::size_t>(k)], s.cols[static_cast<std::size_t>(k)]) = 1.0;
     e.jacobian_outside_pattern = (J_fd.array() * (1.0 - mask.array())).abs().maxCoeff() /
                                  std::max(1.0, J.cwiseAbs().maxCoeff());
   }

@@ -7,13 +7,13 @@
 
 #include <gtest/gtest.h>
 
+#include "allocation_counter.hpp"
 #include "flatquad/flatness/flatness_map.hpp"
 #include "flatquad/planning/constraint_set.hpp"
 #include "flatquad/planning/flat_planning_nlp.hpp"
 #include "flatquad/planning/gauss_legendre.hpp"
 #include "flatquad/planning/initial_guess.hpp"
 #include "flatquad/planning/verification.hpp"
-#include "allocation_counter.hpp"
 #include "paper_scenarios.hpp"
 #include "planning_test_helpers.hpp"
 
@@ -35,9 +35,10 @@ struct Built {
 Built build(const PlanningProblem& p, const FlatNlpOptions& options = {}) {
   Built b;
   const auto families = constraint_families(p);
-  b.nlp = std::make_unique<FlatPlanningNlp>(p, all_sites(families, cgl(p.collocation.points)),
-                                            options);
-  const auto alpha = fit_control_points(p, b.nlp->knots(), straight_line_path(p), p.horizon.duration);
+  b.nlp =
+      std::make_unique<FlatPlanningNlp>(p, all_sites(families, cgl(p.collocation.points)), options);
+  const auto alpha =
+      fit_control_points(p, b.nlp->knots(), straight_line_path(p), p.horizon.duration);
   b.x0 = b.nlp->pack(alpha, p.horizon.duration);
   return b;
 }
@@ -54,7 +55,9 @@ TEST(GaussLegendre, IntegratesPolynomialsUpToDegree2nMinus1Exactly) {
     const QuadratureRule q = gauss_legendre(n);
     for (int k = 0; k <= 2 * n - 1; ++k) {
       double s = 0.0;
-      for (int i = 0; i < n; ++i) s += q.weights[static_cast<std::size_t>(i)] * std::pow(q.nodes[static_cast<std::size_t>(i)], k);
+      for (int i = 0; i < n; ++i)
+        s += q.weights[static_cast<std::size_t>(i)] *
+             std::pow(q.nodes[static_cast<std::size_t>(i)], k);
       const double exact = (k % 2 == 1) ? 0.0 : 2.0 / (k + 1);
       EXPECT_NEAR(s, exact, 1e-14) << "n = " << n << ", k = " << k;
     }
@@ -102,10 +105,34 @@ TEST(SurfaceDistance, FastProjectionMatchesSignedDistanceOutside) {
   }
 }
 
+TEST(PointFunctions, FastObstacleLevelEqualsObstacleConstraint) {
+  // obstacle_level (integer powers by squaring) against obstacle_constraint (std::pow), value,
+  // gradient and Hessian, for integer and non-integer exponents.
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  for (const Eigen::Vector3d& e : {Eigen::Vector3d(10, 10, 10), Eigen::Vector3d(2, 2, 10),
+                                   Eigen::Vector3d(2.5, 3.7, 4.0)}) {
+    ConstraintSurface s{{1.0, -0.5, 2.0}, {1.5, 0.7, 2.5}, e, 1.1};
+    for (int i = 0; i < 100; ++i) {
+      using D = autodiff::Dual2<3>;
+      const D x = D::variable(1.0 + u(rng), 0), y = D::variable(-0.5 + u(rng), 1),
+              z = D::variable(2.0 + u(rng), 2);
+      const D a = obstacle_level(s, x, y, z), b = obstacle_constraint(s, x, y, z);
+      EXPECT_NEAR(a.v, b.v, 1e-12 * std::max(1.0, std::abs(b.v)));
+      for (int k = 0; k < 3; ++k) EXPECT_NEAR(a.g[k], b.g[k], 1e-11 * std::max(1.0, std::abs(b.g[k])));
+      for (int k = 0; k < D::kHessianSize; ++k) {
+        EXPECT_NEAR(a.h[k], b.h[k], 1e-10 * std::max(1.0, std::abs(b.h[k])));
+      }
+      EXPECT_NEAR(obstacle_level(s, x.v, y.v, z.v), b.v, 1e-12 * std::max(1.0, std::abs(b.v)));
+    }
+  }
+}
+
 TEST(BoundaryConditions, FittedGuessRealizesTheBoundaryStatesExactly) {
   for (unsigned seed = 1; seed <= 5; ++seed) {
     const PlanningProblem p = fqt::random_planning_problem(seed);
-    const KnotVector kv = KnotVector::clamped_uniform(p.spline.intervals, p.spline.order, p.spline.smoothness);
+    const KnotVector kv =
+        KnotVector::clamped_uniform(p.spline.intervals, p.spline.order, p.spline.smoothness);
     const auto alpha = fit_control_points(p, kv, straight_line_path(p), p.horizon.duration);
     const FlatTrajectory traj(kv, alpha, p.t0, p.t0 + p.horizon.duration);
     const FlatnessMap map(p.vehicle);
@@ -226,7 +253,8 @@ TEST(FlatNlp, CallbacksDoNotAllocate) {
   const int n = b.nlp->num_variables(), m = b.nlp->num_constraints();
   std::vector<double> grad(static_cast<std::size_t>(n)), g(static_cast<std::size_t>(m)),
       jac(static_cast<std::size_t>(b.nlp->jacobian_sparsity().nonzeros())),
-      hes(static_cast<std::size_t>(b.nlp->hessian_sparsity().nonzeros())), lambda(static_cast<std::size_t>(m), 0.3);
+      hes(static_cast<std::size_t>(b.nlp->hessian_sparsity().nonzeros())),
+      lambda(static_cast<std::size_t>(m), 0.3);
   Eigen::VectorXd x = b.x0;
   double f = 0.0;
   const long before = fqt::allocation_count();

@@ -34,7 +34,7 @@ std::unique_ptr<FlatPlanningNlp> build(const PlanningProblem& p, const FlatNlpOp
 }
 
 struct CheckerVerdict {
-  bool ran = false;       ///< the checker's banner is in the report
+  bool ran = false;        ///< the checker's banner is in the report
   bool no_errors = false;  ///< "No errors detected by derivative checker."
   int flagged = 0;         ///< lines starting with '*' (one per suspicious entry)
 };

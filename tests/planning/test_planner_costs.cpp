@@ -55,7 +55,8 @@ TEST(ConvexCase, MinimumJerkAlongOneAxisIsTheQuintic) {
   // optimum when the boundary states carry that pitch rate. (At theta' = 0 the jerk must vanish
   // at the ends and the optimum is no longer a polynomial of degree 5.)
   const double delta = 4.0, T = 3.0, g = 9.81;
-  for (const SplineSpec& spline : {SplineSpec{1, 8, 7}, SplineSpec{1, 12, 11}, SplineSpec{3, 8, 6}}) {
+  for (const SplineSpec& spline :
+       {SplineSpec{1, 8, 7}, SplineSpec{1, 12, 11}, SplineSpec{3, 8, 6}}) {
     PlanningProblem p = one_axis_problem(delta, T, spline);
     p.cost = CostSpec{CostKind::kMinDerivative, 3, {4, 1, 1}, 24};
     p.start.pitch_rate = p.goal.pitch_rate = 60.0 * delta / (g * T * T * T);
@@ -70,7 +71,8 @@ TEST(ConvexCase, MinimumSnapRestToRestIsTheSeptic) {
   // At rest at both ends (x, x', x'', x''' = 0 there, i.e. level and not rotating) the minimum
   // snap motion is delta (35 s^4 - 84 s^5 + 70 s^6 - 20 s^7) (Euler-Lagrange: x^(8) = 0).
   const double delta = -2.5, T = 4.0;
-  for (const SplineSpec& spline : {SplineSpec{1, 8, 7}, SplineSpec{1, 12, 11}, SplineSpec{2, 9, 8}}) {
+  for (const SplineSpec& spline :
+       {SplineSpec{1, 8, 7}, SplineSpec{1, 12, 11}, SplineSpec{2, 9, 8}}) {
     PlanningProblem p = one_axis_problem(delta, T, spline);
     p.cost = CostSpec{CostKind::kMinDerivative, 4, {4, 1, 1}, 24};
     const PlanResult r = plan(p);

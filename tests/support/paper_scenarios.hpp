@@ -63,7 +63,7 @@ inline PlanningProblem paper_simulation_1() {
   p.collocation = CollocationSpec{25, NodeDistribution::kChebyshevGaussLobatto};
   p.start = BoundaryState{};  // X(0) = 0
   p.goal = BoundaryState{};
-  p.goal.position = Eigen::Vector3d(5.0, 11.0, 0.0);  // X(5) = [5, 0, 11, 0, 0, 0, 0, 0, 0, 0]
+  p.goal.position = Eigen::Vector3d(5.0, 11.0, 0.0);       // X(5) = [5, 0, 11, 0, 0, 0, 0, 0, 0, 0]
   p.bounds.position_min = Eigen::Vector3d(0.0, 0.0, 0.0);  // (100)-(102)
   p.bounds.position_max = Eigen::Vector3d(10.0, 15.0, 10.0);
   const double half_pi = 0.5 * std::acos(-1.0);

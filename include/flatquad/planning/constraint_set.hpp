@@ -33,8 +33,8 @@ enum class ConstraintFamilyKind {
 /// One inequality family: lower <= function(jet(t)) <= upper at every instant.
 struct ConstraintFamily {
   ConstraintFamilyKind kind = ConstraintFamilyKind::kLift;
-  int index = 0;         ///< obstacle number (kObstacle) or axis (kPosition)
-  std::string name;      ///< for reports: "obstacle block 1 (105)", "thrust", "position z", ...
+  int index = 0;     ///< obstacle number (kObstacle) or axis (kPosition)
+  std::string name;  ///< for reports: "obstacle block 1 (105)", "thrust", "position z", ...
   PointFunction function;
   double lower = -kUnbounded;
   double upper = kUnbounded;
@@ -61,8 +61,8 @@ inline std::vector<ConstraintFamily> constraint_families(const PlanningProblem& 
     ConstraintFamily f;
     f.kind = ConstraintFamilyKind::kObstacle;
     f.index = static_cast<int>(i);
-    f.name = "obstacle " + (p.obstacles[i].name.empty() ? std::to_string(i + 1)
-                                                         : p.obstacles[i].name);
+    f.name =
+        "obstacle " + (p.obstacles[i].name.empty() ? std::to_string(i + 1) : p.obstacles[i].name);
     f.function = PointFunction::obstacle(constraint_surface(p.obstacles[i], p.safety_margin));
     f.lower = 0.0;
     out.push_back(f);
@@ -99,11 +99,9 @@ inline std::vector<ConstraintFamily> constraint_families(const PlanningProblem& 
   add_interval(ConstraintFamilyKind::kRoll, "roll", PointFunctionKind::kRoll, lo, hi);
   // u1 = M |(x'', y'', z'' + g)| > 0 always: a lower bound <= 0 is vacuous.
   add_interval(ConstraintFamilyKind::kThrust, "thrust", PointFunctionKind::kThrust,
-               p.bounds.thrust.min > 0.0 ? p.bounds.thrust.min : -kUnbounded,
-               p.bounds.thrust.max);
-  add_interval(ConstraintFamilyKind::kPitchTorque, "pitch torque",
-               PointFunctionKind::kPitchTorque, p.bounds.pitch_torque.min,
-               p.bounds.pitch_torque.max);
+               p.bounds.thrust.min > 0.0 ? p.bounds.thrust.min : -kUnbounded, p.bounds.thrust.max);
+  add_interval(ConstraintFamilyKind::kPitchTorque, "pitch torque", PointFunctionKind::kPitchTorque,
+               p.bounds.pitch_torque.min, p.bounds.pitch_torque.max);
   add_interval(ConstraintFamilyKind::kRollTorque, "roll torque", PointFunctionKind::kRollTorque,
                p.bounds.roll_torque.min, p.bounds.roll_torque.max);
   add_interval(ConstraintFamilyKind::kPitchRate, "pitch rate", PointFunctionKind::kPitchRate,
@@ -187,16 +185,17 @@ inline std::vector<BoundaryCondition> boundary_conditions(const BoundaryState& s
   const double k = phd / (cph * cph * cth) + tph * sth * thd / (cth * cth);
   out.push_back({where + " roll (y'')", tau,
                  PointFunction::linear({{JetEntry{1, 2}, 1.0}, {JetEntry{2, 2}, h}}), -g * h});
-  out.push_back({where + " roll rate (y''')", tau,
-                 PointFunction::linear(
-                     {{JetEntry{1, 3}, 1.0}, {JetEntry{2, 3}, h}, {JetEntry{2, 2}, k}}),
-                 -g * k});
+  out.push_back(
+      {where + " roll rate (y''')", tau,
+       PointFunction::linear({{JetEntry{1, 3}, 1.0}, {JetEntry{2, 3}, h}, {JetEntry{2, 2}, k}}),
+       -g * k});
   return out;
 }
 
 /// Both ends: X(t0) at tau = -1 and X(tf) at tau = +1.
 inline std::vector<BoundaryCondition> boundary_conditions(const PlanningProblem& p) {
-  std::vector<BoundaryCondition> out = boundary_conditions(p.start, -1.0, p.vehicle.gravity, "start");
+  std::vector<BoundaryCondition> out =
+      boundary_conditions(p.start, -1.0, p.vehicle.gravity, "start");
   const std::vector<BoundaryCondition> goal =
       boundary_conditions(p.goal, 1.0, p.vehicle.gravity, "goal");
   out.insert(out.end(), goal.begin(), goal.end());

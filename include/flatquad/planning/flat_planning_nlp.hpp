@@ -181,8 +181,8 @@ class FlatPlanningNlp final : public nlp::Problem {
 
   /// Control points of x: alpha = G y + g0.
   std::array<Eigen::VectorXd, 3> control_points(const Eigen::VectorXd& x) const {
-    require(x.size() == n_, "control_points: expected x of size " + std::to_string(n_) +
-                                ", got " + std::to_string(x.size()));
+    require(x.size() == n_, "control_points: expected x of size " + std::to_string(n_) + ", got " +
+                                std::to_string(x.size()));
     std::array<Eigen::VectorXd, 3> alpha;
     for (int a = 0; a < 3; ++a) alpha[static_cast<std::size_t>(a)].resize(nc_);
     for (int p = 0; p < 3 * nc_; ++p) {
@@ -328,9 +328,9 @@ class FlatPlanningNlp final : public nlp::Problem {
   std::string constraint_name(int i) const override {
     if (i < num_boundary_rows_) return boundary_names_[static_cast<std::size_t>(i)];
     const ConstraintSite& s = sites_[static_cast<std::size_t>(i - num_boundary_rows_)];
-    return families_[static_cast<std::size_t>(s.family)].name + " at t = " +
-           std::to_string(problem_.t0 + 0.5 * (s.tau + 1.0) * fixed_duration_) + " s (tau = " +
-           std::to_string(s.tau) + ")";
+    return families_[static_cast<std::size_t>(s.family)].name +
+           " at t = " + std::to_string(problem_.t0 + 0.5 * (s.tau + 1.0) * fixed_duration_) +
+           " s (tau = " + std::to_string(s.tau) + ")";
   }
 
  private:
@@ -355,12 +355,12 @@ class FlatPlanningNlp final : public nlp::Problem {
     PointFunction function;
     EntryList entries;
     int instant = 0;
-    double lower = 0.0, upper = 0.0;  ///< rows
-    double weight = 1.0;              ///< effort terms: Gauss-Legendre weight
-    bool time_weighted = false;       ///< multiply by T / 2 (an integral over t)
-    bool uses_horizon = false;        ///< T is one of the Dual2 variables
-    int var_begin = 0, var_count = 0;  ///< local variables (sorted y indices), into term_vars_
-    int coef_begin = 0;                ///< C (var_count x entries), into term_coefs_
+    double lower = 0.0, upper = 0.0;     ///< rows
+    double weight = 1.0;                 ///< effort terms: Gauss-Legendre weight
+    bool time_weighted = false;          ///< multiply by T / 2 (an integral over t)
+    bool uses_horizon = false;           ///< T is one of the Dual2 variables
+    int var_begin = 0, var_count = 0;    ///< local variables (sorted y indices), into term_vars_
+    int coef_begin = 0;                  ///< C (var_count x entries), into term_coefs_
     int pair_begin = 0, pair_count = 0;  ///< lower-triangle pairs, into pairs_ / pair_positions_
     int deriv_begin = 0;                 ///< into derivs_: gradient (nv) then Hessian
     int nv = 0;                          ///< Dual2 variables: entries (+ 1 for T)
@@ -414,10 +414,11 @@ class FlatPlanningNlp final : public nlp::Problem {
           const int first = basis_derivatives(knots_, bc.tau, kOrders - 1, b.data());
           for (int k = 0; k < bc.function.linear_terms; ++k) {
             const JetEntry& e = bc.function.linear_entries[static_cast<std::size_t>(k)];
-            const double coef = bc.function.linear_coefficients[static_cast<std::size_t>(k)] *
-                                std::pow(c, e.order);
+            const double coef =
+                bc.function.linear_coefficients[static_cast<std::size_t>(k)] * std::pow(c, e.order);
             for (int j = 0; j < r_; ++j) {
-              C(i, e.axis * nc_ + first + j) += coef * b[static_cast<std::size_t>(e.order * r_ + j)];
+              C(i, e.axis * nc_ + first + j) +=
+                  coef * b[static_cast<std::size_t>(e.order * r_ + j)];
             }
           }
           d[i] = bc.value;
@@ -444,7 +445,8 @@ class FlatPlanningNlp final : public nlp::Problem {
           const Eigen::VectorXd g0 = lu.solve(d);
           const double scale = std::max(1.0, GP.cwiseAbs().maxCoeff());
           for (int i = 0; i < m; ++i) {
-            Dependency& dep = dependency_[static_cast<std::size_t>(pivots[static_cast<std::size_t>(i)])];
+            Dependency& dep =
+                dependency_[static_cast<std::size_t>(pivots[static_cast<std::size_t>(i)])];
             dep.offset = g0[i];
             for (int v = 0; v < n_free_; ++v) {
               if (std::abs(GP(i, v)) > 1e-14 * scale) {
@@ -564,8 +566,7 @@ class FlatPlanningNlp final : public nlp::Problem {
     // Q_k = int_{-1}^{1} B^(k) B^(k)T dtau (per axis): the integrand has degree 2 (r - 1 - k) on
     // each knot interval, so r - k Gauss-Legendre points per interval are exact (P4).
     const int k = cost.derivative_order;
-    const QuadratureRule rule =
-        composite_gauss_legendre(knots_.breakpoints(), std::max(1, r_ - k));
+    const QuadratureRule rule = composite_gauss_legendre(knots_.breakpoints(), std::max(1, r_ - k));
     Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(nc_, nc_);
     std::array<double, kOrders * kMaxSplineOrder> b{};
     for (std::size_t q = 0; q < rule.nodes.size(); ++q) {
@@ -621,8 +622,10 @@ class FlatPlanningNlp final : public nlp::Problem {
     const int K = t.entries.count;
     std::vector<int> vars;
     for (int i = 0; i < K; ++i) {
-      const AxisSupport& s = support(t.instant, t.entries.entries[static_cast<std::size_t>(i)].axis);
-      for (int q = 0; q < s.var_count; ++q) vars.push_back(support_vars_[static_cast<std::size_t>(s.var_begin + q)]);
+      const AxisSupport& s =
+          support(t.instant, t.entries.entries[static_cast<std::size_t>(i)].axis);
+      for (int q = 0; q < s.var_count; ++q)
+        vars.push_back(support_vars_[static_cast<std::size_t>(s.var_begin + q)]);
     }
     std::sort(vars.begin(), vars.end());
     vars.erase(std::unique(vars.begin(), vars.end()), vars.end());
@@ -634,7 +637,8 @@ class FlatPlanningNlp final : public nlp::Problem {
       const AxisSupport& s = support(t.instant, e.axis);
       for (int q = 0; q < s.var_count; ++q) {
         const int var = support_vars_[static_cast<std::size_t>(s.var_begin + q)];
-        const auto v = static_cast<std::size_t>(std::lower_bound(vars.begin(), vars.end(), var) - vars.begin());
+        const auto v = static_cast<std::size_t>(std::lower_bound(vars.begin(), vars.end(), var) -
+                                                vars.begin());
         full[v * static_cast<std::size_t>(K) + static_cast<std::size_t>(i)] =
             support_coefs_[static_cast<std::size_t>(s.coef_begin + e.order * s.var_count + q)];
       }
@@ -644,11 +648,13 @@ class FlatPlanningNlp final : public nlp::Problem {
     std::vector<int> kept;
     for (std::size_t v = 0; v < vars.size(); ++v) {
       bool any = false;
-      for (int i = 0; i < K; ++i) any = any || full[v * static_cast<std::size_t>(K) + static_cast<std::size_t>(i)] != 0.0;
+      for (int i = 0; i < K; ++i)
+        any = any || full[v * static_cast<std::size_t>(K) + static_cast<std::size_t>(i)] != 0.0;
       if (!any) continue;
       kept.push_back(vars[v]);
       term_vars_.push_back(vars[v]);
-      for (int i = 0; i < K; ++i) term_coefs_.push_back(full[v * static_cast<std::size_t>(K) + static_cast<std::size_t>(i)]);
+      for (int i = 0; i < K; ++i)
+        term_coefs_.push_back(full[v * static_cast<std::size_t>(K) + static_cast<std::size_t>(i)]);
     }
     vars = kept;
     const int L = static_cast<int>(vars.size());
@@ -674,7 +680,8 @@ class FlatPlanningNlp final : public nlp::Problem {
           }
           if (nonzero) {
             pairs_.push_back({v, w});
-            pair_positions_.push_back(hessian_position(vars[static_cast<std::size_t>(v)], vars[static_cast<std::size_t>(w)]));
+            pair_positions_.push_back(hessian_position(vars[static_cast<std::size_t>(v)],
+                                                       vars[static_cast<std::size_t>(w)]));
           }
         }
       }
@@ -696,7 +703,8 @@ class FlatPlanningNlp final : public nlp::Problem {
     if (problem_.cost.kind == CostKind::kMinDerivative) {
       for (QuadraticEntry& q : quadratic_) q.position = hessian_position(q.v, q.w);
       if (free_horizon_) {
-        for (int v = 0; v < n_free_; ++v) horizon_cross_positions_.push_back(hessian_position(n_ - 1, v));
+        for (int v = 0; v < n_free_; ++v)
+          horizon_cross_positions_.push_back(hessian_position(n_ - 1, v));
         horizon_diagonal_position_ = hessian_position(n_ - 1, n_ - 1);
       }
     }
@@ -768,17 +776,28 @@ class FlatPlanningNlp final : public nlp::Problem {
 
   bool differentiate_term(const Term& t, double T) {
     switch (t.nv) {
-      case 1: return differentiate<1>(t, T);
-      case 2: return differentiate<2>(t, T);
-      case 3: return differentiate<3>(t, T);
-      case 4: return differentiate<4>(t, T);
-      case 5: return differentiate<5>(t, T);
-      case 6: return differentiate<6>(t, T);
-      case 7: return differentiate<7>(t, T);
-      case 8: return differentiate<8>(t, T);
-      case 9: return differentiate<9>(t, T);
-      case 10: return differentiate<10>(t, T);
-      default: return false;
+      case 1:
+        return differentiate<1>(t, T);
+      case 2:
+        return differentiate<2>(t, T);
+      case 3:
+        return differentiate<3>(t, T);
+      case 4:
+        return differentiate<4>(t, T);
+      case 5:
+        return differentiate<5>(t, T);
+      case 6:
+        return differentiate<6>(t, T);
+      case 7:
+        return differentiate<7>(t, T);
+      case 8:
+        return differentiate<8>(t, T);
+      case 9:
+        return differentiate<9>(t, T);
+      case 10:
+        return differentiate<10>(t, T);
+      default:
+        return false;
     }
   }
 
@@ -844,7 +863,8 @@ class FlatPlanningNlp final : public nlp::Problem {
         break;
       case CostKind::kMinDerivative: {
         // qy = Q y + b, quadratic = y^T Q y + 2 b^T y + c0
-        for (int v = 0; v < n_free_; ++v) qy_[static_cast<std::size_t>(v)] = qb_[static_cast<std::size_t>(v)];
+        for (int v = 0; v < n_free_; ++v)
+          qy_[static_cast<std::size_t>(v)] = qb_[static_cast<std::size_t>(v)];
         for (const QuadraticEntry& q : quadratic_) {
           qy_[static_cast<std::size_t>(q.v)] += q.q * x[q.w];
           if (q.v != q.w) qy_[static_cast<std::size_t>(q.w)] += q.q * x[q.v];

@@ -42,9 +42,8 @@ inline double minimum_jerk_profile(double u) {
 /// Control points (per axis) that fit p(profile(u)) in least squares and meet the boundary
 /// conditions of `problem` exactly (when they are consistent), for horizon `duration`.
 inline std::array<Eigen::VectorXd, 3> fit_control_points(const PlanningProblem& problem,
-                                                          const KnotVector& knots,
-                                                          const GuessPath& path,
-                                                          double duration) {
+                                                         const KnotVector& knots,
+                                                         const GuessPath& path, double duration) {
   require(duration > 0.0, "initial guess: expected a positive horizon");
   const int nc = knots.num_control_points(), r = knots.order();
   const int n = 3 * nc;
@@ -64,7 +63,8 @@ inline std::array<Eigen::VectorXd, 3> fit_control_points(const PlanningProblem& 
         const int J = a * nc + first + j;
         Atb[J] += b[static_cast<std::size_t>(j)] * p[a];
         for (int l = 0; l < r; ++l) {
-          AtA(J, a * nc + first + l) += b[static_cast<std::size_t>(j)] * b[static_cast<std::size_t>(l)];
+          AtA(J, a * nc + first + l) +=
+              b[static_cast<std::size_t>(j)] * b[static_cast<std::size_t>(l)];
         }
       }
     }
@@ -78,8 +78,9 @@ inline std::array<Eigen::VectorXd, 3> fit_control_points(const PlanningProblem& 
       for (int a = 0; a < 3; ++a) {
         for (int j = 0; j < r; ++j) {
           for (int l = 0; l < r; ++l) {
-            AtA(a * nc + first + j, a * nc + first + l) +=
-                1e-8 * b[static_cast<std::size_t>(2 * r + j)] * b[static_cast<std::size_t>(2 * r + l)];
+            AtA(a * nc + first + j, a * nc + first + l) += 1e-8 *
+                                                           b[static_cast<std::size_t>(2 * r + j)] *
+                                                           b[static_cast<std::size_t>(2 * r + l)];
           }
         }
       }
@@ -192,7 +193,8 @@ inline std::vector<DetourCandidate> detour_candidates(const PlanningProblem& pro
     // stay inside the position box
     for (Eigen::Vector3d* w : {&c.left, &c.right}) {
       for (int a = 0; a < 3; ++a) {
-        (*w)[a] = std::clamp((*w)[a], problem.bounds.position_min[a], problem.bounds.position_max[a]);
+        (*w)[a] =
+            std::clamp((*w)[a], problem.bounds.position_min[a], problem.bounds.position_max[a]);
       }
     }
     out.push_back(c);
@@ -212,7 +214,7 @@ inline std::vector<std::vector<Eigen::Vector3d>> detour_waypoint_sets(
   const int k = static_cast<int>(std::min<std::size_t>(c.size(), 16));
   const unsigned long combinations = 1ul << k;
   std::vector<unsigned long> order;
-  order.push_back(0);                                    // all left
+  order.push_back(0);                                       // all left
   if (combinations > 1) order.push_back(combinations - 1);  // all right
   for (unsigned long mask = 1; mask + 1 < combinations; ++mask) order.push_back(mask);
   for (unsigned long mask : order) {

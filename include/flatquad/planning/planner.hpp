@@ -102,10 +102,10 @@ inline void validate_planning_problem(const PlanningProblem& p) {
     require(!(p.bounds.position_min[a] > p.bounds.position_max[a]),
             "bounds position: expected min <= max on every axis");
     for (const BoundaryState* s : {&p.start, &p.goal}) {
-      require(s->position[a] >= p.bounds.position_min[a] &&
-                  s->position[a] <= p.bounds.position_max[a],
-              std::string(s == &p.start ? "start" : "goal") +
-                  " position: expected inside the position bounds");
+      require(
+          s->position[a] >= p.bounds.position_min[a] && s->position[a] <= p.bounds.position_max[a],
+          std::string(s == &p.start ? "start" : "goal") +
+              " position: expected inside the position bounds");
     }
   }
   for (std::size_t i = 0; i < p.obstacles.size(); ++i) {
@@ -139,6 +139,8 @@ struct StartOutcome {
   nlp::SolveResult solve;
   DenseCheck check;
   std::unique_ptr<FlatPlanningNlp> nlp;
+  std::unique_ptr<FlatPlanningNlp>
+      previous_nlp;  ///< the NLP `solve` belongs to after a failed re-solve
   int solves = 0;
   int iterations = 0;
   int refinements = 0;
@@ -172,7 +174,8 @@ inline std::vector<ConstraintSite> initial_sites(const PlanningProblem& problem,
         bool near = true;
         for (int a = 0; a < 3 && near; ++a) {
           const double half = s.semi_axes[a] * std::pow(s.level, 1.0 / s.exponents[a]);
-          near = std::abs(jets[k](a, 0) - s.center[a]) <= half + options.obstacle_screening_distance;
+          near =
+              std::abs(jets[k](a, 0) - s.center[a]) <= half + options.obstacle_screening_distance;
         }
         if (!near) continue;
       }
@@ -206,7 +209,8 @@ inline nlp::WarmStart warm_start_for(const FlatPlanningNlp& from, const nlp::Sol
   for (std::size_t k = 0; k < to.sites().size(); ++k) {
     const auto it = old_rows.find(to.sites()[k]);
     if (it != old_rows.end()) {
-      w.constraint_multipliers[to.row_of_site(static_cast<int>(k))] = result.multipliers[it->second];
+      w.constraint_multipliers[to.row_of_site(static_cast<int>(k))] =
+          result.multipliers[it->second];
     }
   }
   w.lower_bound_multipliers = result.lower_bound_multipliers;
@@ -220,8 +224,8 @@ inline std::string format_violation(const ConstraintViolation& v) {
     std::snprintf(buffer, sizeof buffer, "%s violated by %.3g (%.3f m deep) at t = %.3f s",
                   v.constraint.c_str(), v.violation, v.depth, v.time);
   } else {
-    std::snprintf(buffer, sizeof buffer, "%s violated by %.3g at t = %.3f s",
-                  v.constraint.c_str(), v.violation, v.time);
+    std::snprintf(buffer, sizeof buffer, "%s violated by %.3g at t = %.3f s", v.constraint.c_str(),
+                  v.violation, v.time);
   }
   return buffer;
 }
@@ -259,6 +263,11 @@ inline StartOutcome run_start(const PlanningProblem& problem,
     if (!nlp::succeeded(result.status)) {
       if (out.converged) {
         out.note = "refinement re-solve failed (" + result.message + ")";
+        out.nlp = std::move(out.previous_nlp);  // the NLP the kept solution belongs to
+        if (options.report_clearance) {
+          add_obstacle_clearance(problem, out.nlp->trajectory(out.solve.x), grid,
+                                 &out.check.report);
+        }
       } else {
         out.solve = result;
       }
@@ -268,10 +277,13 @@ inline StartOutcome run_start(const PlanningProblem& problem,
     out.converged = true;
     out.solve = result;
     const FlatTrajectory trajectory = out.nlp->trajectory(result.x);
-    out.check = check_dense_grid(problem, families, trajectory, grid, problem.verify.tolerance,
-                                 options.report_clearance);
+    out.check =
+        check_dense_grid(problem, families, trajectory, grid, problem.verify.tolerance, false);
     out.verified = out.check.report.passed;
     if (out.verified || !problem.verify.refine || round >= problem.verify.max_refinements) {
+      // the clearance (exact distances) only for the plan that is returned
+      if (options.report_clearance)
+        add_obstacle_clearance(problem, trajectory, grid, &out.check.report);
       out.setup_seconds += seconds_since(t_setup);
       if (!out.verified && problem.verify.refine) {
         out.note = "not verified after " + std::to_string(round) + " refinements";
@@ -281,7 +293,8 @@ inline StartOutcome run_start(const PlanningProblem& problem,
     // refine: add rows at the violation peaks, and (when screening) rows the trajectory now
     // comes near
     std::vector<ConstraintSite> next = out.nlp->sites();
-    const std::vector<ConstraintSite> screened = initial_sites(problem, families, taus, trajectory, options);
+    const std::vector<ConstraintSite> screened =
+        initial_sites(problem, families, taus, trajectory, options);
     next.insert(next.end(), screened.begin(), screened.end());
     for (std::size_t f = 0; f < families.size(); ++f) {
       for (double tau : out.check.violation_peaks[f]) next.push_back({static_cast<int>(f), tau});
@@ -296,7 +309,8 @@ inline StartOutcome run_start(const PlanningProblem& problem,
         // every stride-th point of each run of consecutive violated grid points
         int previous = -2, in_run = 0;
         for (double tau : out.check.violated[f]) {
-          const int g = static_cast<int>(std::lower_bound(grid.begin(), grid.end(), tau) - grid.begin());
+          const int g =
+              static_cast<int>(std::lower_bound(grid.begin(), grid.end(), tau) - grid.begin());
           in_run = (g == previous + 1) ? in_run + 1 : 0;
           previous = g;
           if (in_run % stride == 0) next.push_back({static_cast<int>(f), tau});
@@ -312,6 +326,7 @@ inline StartOutcome run_start(const PlanningProblem& problem,
     }
     have_warm = true;
     refined->set_initial_point(result.x);
+    out.previous_nlp = std::move(out.nlp);
     out.nlp = std::move(refined);
     ++out.refinements;
     out.setup_seconds += seconds_since(t_setup);
@@ -368,14 +383,15 @@ inline PlanResult plan(const PlanningProblem& problem, const PlannerOptions& opt
     // best: verified with the lowest objective, else converged with the smallest violation,
     // else the first failure
     const detail::StartOutcome* best = nullptr;
-    auto rank = [](const detail::StartOutcome& o) { return o.verified ? 0 : (o.converged ? 1 : 2); };
+    auto rank = [](const detail::StartOutcome& o) {
+      return o.verified ? 0 : (o.converged ? 1 : 2);
+    };
     for (const detail::StartOutcome& o : outcomes) {
       if (best == nullptr || rank(o) < rank(*best)) {
         best = &o;
       } else if (rank(o) == rank(*best)) {
         if (rank(o) == 0 && o.solve.objective < best->solve.objective) best = &o;
-        if (rank(o) == 1 &&
-            o.check.report.worst.violation < best->check.report.worst.violation) {
+        if (rank(o) == 1 && o.check.report.worst.violation < best->check.report.worst.violation) {
           best = &o;
         }
       }
@@ -386,7 +402,7 @@ inline PlanResult plan(const PlanningProblem& problem, const PlannerOptions& opt
     result.num_constraints = b.nlp->num_constraints();
     result.objective = b.solve.objective;
     result.horizon = b.solve.x.size() == b.nlp->num_variables() ? b.nlp->horizon(b.solve.x)
-                                                                  : problem.horizon.duration;
+                                                                : problem.horizon.duration;
     {
       std::vector<double> all_tau = taus;
       for (const ConstraintSite& s : b.nlp->sites()) all_tau.push_back(s.tau);
@@ -396,7 +412,8 @@ inline PlanResult plan(const PlanningProblem& problem, const PlannerOptions& opt
         result.collocation_times.push_back(problem.t0 + 0.5 * (tau + 1.0) * result.horizon);
       }
     }
-    if (b.solve.x.size() == b.nlp->num_variables()) result.trajectory = b.nlp->trajectory(b.solve.x);
+    if (b.solve.x.size() == b.nlp->num_variables())
+      result.trajectory = b.nlp->trajectory(b.solve.x);
     const std::string starts_note =
         starts.size() > 1 ? " (best of " + std::to_string(starts.size()) + " starts)" : "";
     if (!b.converged && b.solve.status == nlp::SolveStatus::kInvalidProblem) {
@@ -420,10 +437,10 @@ inline PlanResult plan(const PlanningProblem& problem, const PlannerOptions& opt
         const bool warn = problem.verify.on_violation == OnViolation::kWarn;
         result.status = warn ? PlanStatus::kUnverified : PlanStatus::kVerificationFailed;
         result.has_trajectory = warn;
-        result.message = std::string(warn ? "UNVERIFIED (on_violation: warn): "
-                                          : "dense-grid check failed: ") +
-                         detail::format_violation(b.check.report.worst) + refinements +
-                         (b.note.empty() ? "" : "; " + b.note) + starts_note;
+        result.message =
+            std::string(warn ? "UNVERIFIED (on_violation: warn): " : "dense-grid check failed: ") +
+            detail::format_violation(b.check.report.worst) + refinements +
+            (b.note.empty() ? "" : "; " + b.note) + starts_note;
       }
     }
     if (result.has_trajectory) {

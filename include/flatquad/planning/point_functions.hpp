@@ -8,11 +8,13 @@
 // (P..) of docs/planner.md.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <initializer_list>
 #include <utility>
 
+#include "flatquad/autodiff/dual2.hpp"
 #include "flatquad/core/vehicle.hpp"
 #include "flatquad/flatness/flatness_map.hpp"
 #include "flatquad/planning/obstacle.hpp"
@@ -27,18 +29,18 @@ struct JetEntry {
 
 /// What a point function computes. Values are in SI units (rad, rad/s, N, N m, m^2/s^2, ...).
 enum class PointFunctionKind {
-  kLinear,         ///< sum_i c_i F_(a_i)^(k_i): boundary conditions (B1)-(B6), position (14)-(16)
-  kObstacle,       ///< h(x, y, z) of eq. (20) on the constraint surface (or its log), >= 0 outside
-  kLift,           ///< g + z'' [m/s^2] (thrust pointing up)
-  kPitch,          ///< theta (F1), bound (17)
-  kRoll,           ///< phi (F2), bound (18)
-  kThrust,         ///< u1 (F3) [N]
-  kPitchRate,      ///< theta' (F4) [rad/s]
-  kRollRate,       ///< phi' (F5) [rad/s]
-  kPitchTorque,    ///< u2 (F8) [N m]
-  kRollTorque,     ///< u3 (F8) [N m]
-  kSpeedSquared,   ///< x'^2 + y'^2 + z'^2 [m^2/s^2]
-  kEffort,         ///< w1 u1^2 + w2 u2^2 + w3 u3^2, the integrand of (118)
+  kLinear,        ///< sum_i c_i F_(a_i)^(k_i): boundary conditions (B1)-(B6), position (14)-(16)
+  kObstacle,      ///< h(x, y, z) of eq. (20) on the constraint surface (or its log), >= 0 outside
+  kLift,          ///< g + z'' [m/s^2] (thrust pointing up)
+  kPitch,         ///< theta (F1), bound (17)
+  kRoll,          ///< phi (F2), bound (18)
+  kThrust,        ///< u1 (F3) [N]
+  kPitchRate,     ///< theta' (F4) [rad/s]
+  kRollRate,      ///< phi' (F5) [rad/s]
+  kPitchTorque,   ///< u2 (F8) [N m]
+  kRollTorque,    ///< u3 (F8) [N m]
+  kSpeedSquared,  ///< x'^2 + y'^2 + z'^2 [m^2/s^2]
+  kEffort,        ///< w1 u1^2 + w2 u2^2 + w3 u3^2, the integrand of (118)
 };
 
 /// Largest number of jet entries any point function uses (kRollTorque, kEffort).
@@ -51,7 +53,7 @@ struct PointFunction {
   int linear_terms = 0;
   std::array<JetEntry, 3> linear_entries{};
   std::array<double, 3> linear_coefficients{};
-  ConstraintSurface surface{};                    ///< kObstacle
+  ConstraintSurface surface{};  ///< kObstacle
   /// kObstacle: impose log(sum) - log(level) >= 0 instead of sum - level >= 0 (same feasible
   /// set; gradients stay of order 1/distance instead of growing like |p - c|^(p - 1)).
   bool logarithmic = false;
@@ -173,6 +175,64 @@ inline EntryList entries_of(const PointFunction& f) {
   return list;
 }
 
+namespace detail {
+
+// x^n for a small non-negative integer n, by repeated squaring.
+inline double integer_power(double x, int n) {
+  double r = 1.0;
+  while (n > 0) {
+    if (n & 1) r *= x;
+    x *= x;
+    n >>= 1;
+  }
+  return r;
+}
+
+// |a|^p with its first and second derivatives; integer exponents (the paper's 2 and 10) avoid
+// std::pow, which dominates the dense-grid check otherwise.
+inline void pow_abs_with_derivatives(double a, double p, double* f0, double* f1, double* f2) {
+  const double x = std::abs(a);
+  const double sign = a < 0.0 ? -1.0 : 1.0;
+  if (x == 0.0) {  // p >= 2 (validated): smooth at 0
+    *f0 = 0.0;
+    *f1 = 0.0;
+    *f2 = p == 2.0 ? 2.0 : 0.0;
+    return;
+  }
+  double xm2;  // x^(p - 2)
+  if (p == std::floor(p) && p >= 2.0 && p <= 64.0) {
+    xm2 = integer_power(x, static_cast<int>(p) - 2);
+  } else {
+    xm2 = std::pow(x, p - 2.0);
+  }
+  *f2 = p * (p - 1.0) * xm2;
+  *f1 = sign * p * xm2 * x;
+  *f0 = xm2 * x * x;
+}
+
+inline double fast_pow_abs(double a, double p) {
+  double f0, f1, f2;
+  pow_abs_with_derivatives(a, p, &f0, &f1, &f2);
+  return f0;
+}
+template <int N>
+autodiff::Dual2<N> fast_pow_abs(const autodiff::Dual2<N>& a, double p) {
+  double f0, f1, f2;
+  pow_abs_with_derivatives(a.v, p, &f0, &f1, &f2);
+  return autodiff::detail::chain(a, f0, f1, f2);
+}
+
+}  // namespace detail
+
+/// h of eq. (20) on surface s, the same function as obstacle_constraint() in obstacle.hpp
+/// (tested to agree), with fast integer powers.
+template <class S>
+S obstacle_level(const ConstraintSurface& s, const S& x, const S& y, const S& z) {
+  return detail::fast_pow_abs((x - s.center[0]) / s.semi_axes[0], s.exponents[0]) +
+         detail::fast_pow_abs((y - s.center[1]) / s.semi_axes[1], s.exponents[1]) +
+         detail::fast_pow_abs((z - s.center[2]) / s.semi_axes[2], s.exponents[2]) - s.level;
+}
+
 /// Evaluates f on the physical jet entries e (in the order of entries_of(f)), for S = double or
 /// autodiff::Dual2<N>. Outside the flatness domain (g + z'' <= 0) the value may be meaningless
 /// but stays finite where the formulas allow; callers check std::isfinite.
@@ -188,7 +248,7 @@ S evaluate_point_function(const PointFunction& f, const S* e, const VehicleParam
       return sum;
     }
     case PointFunctionKind::kObstacle: {
-      const S h = obstacle_constraint(f.surface, e[0], e[1], e[2]);
+      const S h = obstacle_level(f.surface, e[0], e[1], e[2]);
       if (!f.logarithmic) return h;
       // log(L + level) - log(level): the same sign and zero set as h, better scaled
       using std::log;
@@ -224,17 +284,32 @@ S evaluate_point_function(const PointFunction& f, const S* e, const VehicleParam
   return S(0.0);
 }
 
-/// Evaluates f on a jet J (column k = k-th time derivative, at least f's highest order).
-template <class Jet>
-double evaluate_point_function_on_jet(const PointFunction& f, const Jet& J,
-                                      const VehicleParameters& v) {
+/// Highest time-derivative order f reads.
+inline int max_order_of(const PointFunction& f) {
   const EntryList list = entries_of(f);
+  int k = 0;
+  for (int i = 0; i < list.count; ++i)
+    k = std::max(k, list.entries[static_cast<std::size_t>(i)].order);
+  return k;
+}
+
+/// Evaluates f on a jet J (column k = k-th time derivative, at least f's highest order), with
+/// its entry list precomputed (entries_of(f)).
+template <class Jet>
+double evaluate_point_function_on_jet(const PointFunction& f, const EntryList& list, const Jet& J,
+                                      const VehicleParameters& v) {
   std::array<double, kMaxPointEntries> e{};
   for (int i = 0; i < list.count; ++i) {
     const JetEntry& en = list.entries[static_cast<std::size_t>(i)];
     e[static_cast<std::size_t>(i)] = J(en.axis, en.order);
   }
   return evaluate_point_function(f, e.data(), v);
+}
+
+template <class Jet>
+double evaluate_point_function_on_jet(const PointFunction& f, const Jet& J,
+                                      const VehicleParameters& v) {
+  return evaluate_point_function_on_jet(f, entries_of(f), J, v);
 }
 
 }  // namespace flatquad

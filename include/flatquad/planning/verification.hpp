@@ -42,7 +42,8 @@ class PiecewisePolynomialJet {
     const int r = kv.order();
     std::array<double, kMaxSplineOrder * kMaxSplineOrder> b{};
     std::vector<double> factorial(static_cast<std::size_t>(r), 1.0);
-    for (int k = 1; k < r; ++k) factorial[static_cast<std::size_t>(k)] = factorial[static_cast<std::size_t>(k - 1)] * k;
+    for (int k = 1; k < r; ++k)
+      factorial[static_cast<std::size_t>(k)] = factorial[static_cast<std::size_t>(k - 1)] * k;
     for (std::size_t i = 0; i + 1 < breaks_.size(); ++i) {
       const double m = 0.5 * (breaks_[i] + breaks_[i + 1]);
       const double h = 0.5 * (breaks_[i + 1] - breaks_[i]);
@@ -55,8 +56,10 @@ class PiecewisePolynomialJet {
         double hk = 1.0;
         for (int k = 0; k < r; ++k) {
           double d = 0.0;
-          for (int j = 0; j < r; ++j) d += b[static_cast<std::size_t>(k * r + j)] * alpha[first + j];
-          piece.c[static_cast<std::size_t>(a)][static_cast<std::size_t>(k)] = d * hk / factorial[static_cast<std::size_t>(k)];
+          for (int j = 0; j < r; ++j)
+            d += b[static_cast<std::size_t>(k * r + j)] * alpha[first + j];
+          piece.c[static_cast<std::size_t>(a)][static_cast<std::size_t>(k)] =
+              d * hk / factorial[static_cast<std::size_t>(k)];
           hk *= h;
         }
       }
@@ -71,29 +74,34 @@ class PiecewisePolynomialJet {
   double to_tau(double t) const { return 2.0 * (t - t0_) / duration_ - 1.0; }
   double to_time(double tau) const { return t0_ + 0.5 * (tau + 1.0) * duration_; }
 
-  /// Jet at normalized time tau (clamped to [-1, 1]), column k = d^k/dt^k, k = 0..4.
-  FlatJet jet_at_tau(double tau) const {
+  /// Jet at normalized time tau (clamped to [-1, 1]), column k = d^k/dt^k for k = 0..max_order
+  /// (at most 4; higher columns are zero).
+  FlatJet jet_at_tau(double tau, int max_order = 4) const {
     tau = std::clamp(tau, -1.0, 1.0);
-    std::size_t i = static_cast<std::size_t>(
-        std::upper_bound(breaks_.begin(), breaks_.end(), tau) - breaks_.begin());
+    max_order = std::clamp(max_order, 0, 4);
+    std::size_t i = static_cast<std::size_t>(std::upper_bound(breaks_.begin(), breaks_.end(), tau) -
+                                             breaks_.begin());
     i = std::clamp<std::size_t>(i == 0 ? 0 : i - 1, 0, pieces_.size() - 1);
     const Piece& p = pieces_[i];
     const double u = (tau - p.mid) / p.half;
     const double scale = (2.0 / duration_) / p.half;  // d/dt = scale d/du
     FlatJet J = FlatJet::Zero();
     for (int a = 0; a < 3; ++a) {
-      // Horner with derivatives up to 4: d[k] = k-th derivative / k!
+      // Horner with derivatives: d[k] = k-th derivative / k!
       std::array<double, 5> d{};
       const auto& c = p.c[static_cast<std::size_t>(a)];
       for (int k = degree_; k >= 0; --k) {
-        for (int j = 4; j >= 1; --j) d[static_cast<std::size_t>(j)] = d[static_cast<std::size_t>(j)] * u + d[static_cast<std::size_t>(j - 1)];
+        for (int j = max_order; j >= 1; --j) {
+          d[static_cast<std::size_t>(j)] =
+              d[static_cast<std::size_t>(j)] * u + d[static_cast<std::size_t>(j - 1)];
+        }
         d[0] = d[0] * u + c[static_cast<std::size_t>(k)];
       }
-      double f = 1.0, s = 1.0;
-      for (int k = 0; k <= 4; ++k) {
-        J(a, k) = d[static_cast<std::size_t>(k)] * f * s;
+      double f = 1.0, sc = 1.0;
+      for (int k = 0; k <= max_order; ++k) {
+        J(a, k) = d[static_cast<std::size_t>(k)] * f * sc;
         f *= (k + 1);
-        s *= scale;
+        sc *= scale;
       }
     }
     return J;
@@ -117,8 +125,9 @@ namespace detail {
 inline double shrink_newton(double u, double mu, double k, double e) {
   if (u <= 0.0) return 0.0;
   double v = std::min(u, std::pow(u / (mu * k), 1.0 / (e - 1.0)));
+  const bool integral = e == std::floor(e) && e <= 64.0;
   for (int it = 0; it < 100; ++it) {
-    const double p = std::pow(v, e - 2.0);
+    const double p = integral ? integer_power(v, static_cast<int>(e) - 2) : std::pow(v, e - 2.0);
     const double g = v + mu * k * p * v - u;
     const double dg = 1.0 + mu * k * (e - 1.0) * p;
     const double step = g / dg;
@@ -134,10 +143,12 @@ inline double shrink_newton(double u, double mu, double k, double e) {
 // the Illinois method on log(sum(mu)) = log(level) in log(mu).
 inline double fast_outside_distance(const ConstraintSurface& s, const Eigen::Vector3d& u) {
   std::array<double, 3> k{};
-  for (int i = 0; i < 3; ++i) k[static_cast<std::size_t>(i)] = s.exponents[i] / std::pow(s.semi_axes[i], s.exponents[i]);
+  for (int i = 0; i < 3; ++i)
+    k[static_cast<std::size_t>(i)] = s.exponents[i] / std::pow(s.semi_axes[i], s.exponents[i]);
   auto point = [&](double mu) {
     Eigen::Vector3d v;
-    for (int i = 0; i < 3; ++i) v[i] = shrink_newton(u[i], mu, k[static_cast<std::size_t>(i)], s.exponents[i]);
+    for (int i = 0; i < 3; ++i)
+      v[i] = shrink_newton(u[i], mu, k[static_cast<std::size_t>(i)], s.exponents[i]);
     return v;
   };
   auto residual = [&](double log_mu) {
@@ -188,9 +199,10 @@ inline double surface_distance(const ConstraintSurface& s, const Eigen::Vector3d
 
 /// The dense verification grid in normalized time: points_per_interval points per interval of
 /// the (sorted) collocation points, both ends included.
-inline std::vector<double> dense_grid(std::vector<double> collocation_tau, int points_per_interval) {
-  require(points_per_interval >= 1, "verify points_per_interval: expected >= 1, got " +
-                                        std::to_string(points_per_interval));
+inline std::vector<double> dense_grid(std::vector<double> collocation_tau,
+                                      int points_per_interval) {
+  require(points_per_interval >= 1,
+          "verify points_per_interval: expected >= 1, got " + std::to_string(points_per_interval));
   collocation_tau.push_back(-1.0);
   collocation_tau.push_back(1.0);
   std::sort(collocation_tau.begin(), collocation_tau.end());
@@ -200,10 +212,107 @@ inline std::vector<double> dense_grid(std::vector<double> collocation_tau, int p
   grid.reserve(collocation_tau.size() * static_cast<std::size_t>(points_per_interval) + 1);
   for (std::size_t i = 0; i + 1 < collocation_tau.size(); ++i) {
     const double a = collocation_tau[i], b = collocation_tau[i + 1];
-    for (int k = 0; k < points_per_interval; ++k) grid.push_back(a + (b - a) * k / points_per_interval);
+    for (int k = 0; k < points_per_interval; ++k)
+      grid.push_back(a + (b - a) * k / points_per_interval);
   }
   grid.push_back(1.0);
   return grid;
+}
+
+/// Adds the smallest clearance from the path to the nominal obstacle surfaces (no margin) to
+/// `report`: per obstacle, the grid point minimizing the first-order estimate L / |grad L|, its
+/// exact distance, and for the obstacles that can be the closest a walk to the grid minimum of
+/// the exact distance and a parabola through it and its two neighbours.
+inline void add_obstacle_clearance(const PlanningProblem& problem,
+                                   const PiecewisePolynomialJet& poly,
+                                   const std::vector<double>& grid,
+                                   const std::vector<Eigen::Vector3d>& position,
+                                   VerificationReport* report) {
+  VerificationReport& rep = *report;
+  const std::size_t ng = grid.size();
+  // clearance to the nominal surfaces: exact distance around the best grid candidates of the
+  // first-order estimate L / |grad L|, refined by a parabola through three grid neighbours
+  // per obstacle: the best local minimum of the proxy on the grid, its exact distance
+  struct Candidate {
+    std::size_t obstacle = 0, g = 0;
+    double distance = kUnbounded;
+  };
+  std::vector<Candidate> candidates;
+  std::vector<double> proxy(ng);
+  for (std::size_t i = 0; i < problem.obstacles.size(); ++i) {
+    const ConstraintSurface s = nominal_surface(problem.obstacles[i]);
+    for (std::size_t g = 0; g < ng; ++g) {
+      const Eigen::Vector3d d = position[g] - s.center;
+      double sum = 0.0, grad2 = 0.0;
+      for (int a = 0; a < 3; ++a) {
+        const double x = std::abs(d[a]) / s.semi_axes[a];
+        const double xp = detail::fast_pow_abs(x, s.exponents[a]);
+        sum += xp;
+        const double gr = x > 0.0 ? s.exponents[a] * xp / (x * s.semi_axes[a]) : 0.0;
+        grad2 += gr * gr;
+      }
+      proxy[g] = grad2 > 0.0 ? (sum - s.level) / std::sqrt(grad2) : -kUnbounded;
+    }
+    const std::size_t g =
+        static_cast<std::size_t>(std::min_element(proxy.begin(), proxy.end()) - proxy.begin());
+    candidates.push_back({i, g, surface_distance(s, position[g])});
+  }
+  double smallest = kUnbounded;
+  for (const Candidate& c : candidates) smallest = std::min(smallest, c.distance);
+  // refine the candidates that can matter: three grid neighbours and a parabola
+  for (const Candidate& c : candidates) {
+    if (!(c.distance <= 1.5 * smallest + 0.05)) continue;
+    const ConstraintSurface s = nominal_surface(problem.obstacles[c.obstacle]);
+    const std::size_t g = c.g, lo = g == 0 ? 0 : g - 1, hi = std::min(ng - 1, g + 1);
+    std::array<double, 3> taus{grid[lo], grid[g], grid[hi]};
+    std::array<double, 3> d{surface_distance(s, position[lo]), c.distance,
+                            surface_distance(s, position[hi])};
+    // walk downhill along the grid if the proxy's minimum is off the true one
+    std::size_t at = g;
+    for (int step = 0; step < 50; ++step) {
+      if (d[0] < d[1] && at > 1) {
+        --at;
+        taus = {grid[at - 1], grid[at], grid[at + 1]};
+        d = {surface_distance(s, position[at - 1]), d[0], d[1]};
+      } else if (d[2] < d[1] && at + 2 < ng) {
+        ++at;
+        taus = {grid[at - 1], grid[at], grid[at + 1]};
+        d = {d[1], d[2], surface_distance(s, position[at + 1])};
+      } else {
+        break;
+      }
+    }
+    double best = std::min({d[0], d[1], d[2]});
+    double best_tau = d[1] == best ? taus[1] : (d[0] == best ? taus[0] : taus[2]);
+    if (d[1] <= d[0] && d[1] <= d[2] && taus[0] < taus[1] && taus[1] < taus[2]) {
+      const double h1 = taus[1] - taus[0], h2 = taus[2] - taus[1];
+      const double s1 = (d[1] - d[0]) / h1, s2 = (d[2] - d[1]) / h2;
+      const double curvature = (s2 - s1) / (0.5 * (h1 + h2));
+      if (curvature > 0.0) {
+        // d'(t) is linear through s1 at the first midpoint and s2 at the second
+        const double tau_min =
+            std::clamp(0.5 * (taus[0] + taus[1]) - s1 / curvature, taus[0], taus[2]);
+        const double dm = surface_distance(s, poly.jet_at_tau(tau_min, 0).col(0));
+        if (dm < best) best = dm, best_tau = tau_min;
+      }
+    }
+    if (best < rep.min_obstacle_clearance) {
+      const Superellipsoid& ob = problem.obstacles[c.obstacle];
+      rep.min_obstacle_clearance = best;
+      rep.closest_obstacle =
+          ob.name.empty() ? "obstacle " + std::to_string(c.obstacle + 1) : ob.name;
+      rep.closest_obstacle_time = poly.to_time(best_tau);
+    }
+  }
+}
+
+/// The same for a trajectory alone (positions evaluated on the grid here).
+inline void add_obstacle_clearance(const PlanningProblem& problem, const FlatTrajectory& trajectory,
+                                   const std::vector<double>& grid, VerificationReport* report) {
+  const PiecewisePolynomialJet poly(trajectory);
+  std::vector<Eigen::Vector3d> position(grid.size());
+  for (std::size_t g = 0; g < grid.size(); ++g) position[g] = poly.jet_at_tau(grid[g], 0).col(0);
+  add_obstacle_clearance(problem, poly, grid, position, report);
 }
 
 /// Everything the dense check finds: the report, and for refinement the grid points where each
@@ -211,7 +320,7 @@ inline std::vector<double> dense_grid(std::vector<double> collocation_tau, int p
 struct DenseCheck {
   VerificationReport report;
   std::vector<std::vector<double>> violation_peaks;  ///< per family, normalized times
-  std::vector<std::vector<double>> violated;  ///< per family, every violated grid point
+  std::vector<std::vector<double>> violated;         ///< per family, every violated grid point
 };
 
 /// Evaluates every family on `grid` (normalized times) for `trajectory`.
@@ -231,12 +340,18 @@ inline DenseCheck check_dense_grid(const PlanningProblem& problem,
   std::vector<double> violation(nf * ng, 0.0);
   std::vector<Eigen::Vector3d> position(ng);
   bool evaluation_failed = false;
+  int max_order = 0;
+  std::vector<EntryList> entries;
+  for (const ConstraintFamily& fam : families) {
+    max_order = std::max(max_order, max_order_of(fam.function));
+    entries.push_back(entries_of(fam.function));
+  }
   for (std::size_t g = 0; g < ng; ++g) {
-    const FlatJet J = poly.jet_at_tau(grid[g]);
+    const FlatJet J = poly.jet_at_tau(grid[g], max_order);
     position[g] = J.col(0);
     for (std::size_t f = 0; f < nf; ++f) {
       const ConstraintFamily& fam = families[f];
-      double value = evaluate_point_function_on_jet(fam.function, J, problem.vehicle);
+      double value = evaluate_point_function_on_jet(fam.function, entries[f], J, problem.vehicle);
       double lower = fam.lower, upper = fam.upper;
       if (fam.squared) value = std::sqrt(std::max(0.0, value)), upper = std::sqrt(upper);
       double v = std::max(lower - value, value - upper);
@@ -279,67 +394,7 @@ inline DenseCheck check_dense_grid(const PlanningProblem& problem,
     }
   }
   rep.passed = !evaluation_failed && !(rep.worst.violation > tolerance);
-  // clearance to the nominal surfaces: exact distance around the best grid candidates of the
-  // first-order estimate L / |grad L|, refined by a parabola through three grid neighbours
-  if (report_clearance) {
-    for (std::size_t i = 0; i < problem.obstacles.size(); ++i) {
-      const ConstraintSurface s = nominal_surface(problem.obstacles[i]);
-      std::vector<double> proxy(ng);
-      for (std::size_t g = 0; g < ng; ++g) {
-        const Eigen::Vector3d d = position[g] - s.center;
-        double sum = 0.0, grad2 = 0.0;
-        for (int a = 0; a < 3; ++a) {
-          const double x = std::abs(d[a]) / s.semi_axes[a];
-          const double xp = std::pow(x, s.exponents[a]);
-          sum += xp;
-          const double gr = x > 0.0 ? s.exponents[a] * xp / (x * s.semi_axes[a]) : 0.0;
-          grad2 += gr * gr;
-        }
-        proxy[g] = grad2 > 0.0 ? (sum - s.level) / std::sqrt(grad2) : -kUnbounded;
-      }
-      // the two best local minima of the proxy
-      std::vector<std::size_t> minima;
-      for (std::size_t g = 0; g < ng; ++g) {
-        const bool left_ok = g == 0 || proxy[g] <= proxy[g - 1];
-        const bool right_ok = g + 1 == ng || proxy[g] < proxy[g + 1];
-        if (left_ok && right_ok) minima.push_back(g);
-      }
-      std::sort(minima.begin(), minima.end(),
-                [&proxy](std::size_t a, std::size_t b) { return proxy[a] < proxy[b]; });
-      if (minima.size() > 2) minima.resize(2);
-      const std::string name =
-          problem.obstacles[i].name.empty() ? "obstacle " + std::to_string(i + 1) : problem.obstacles[i].name;
-      for (std::size_t g : minima) {
-        const std::size_t lo = g == 0 ? 0 : g - 1, hi = std::min(ng - 1, g + 1);
-        double best = kUnbounded, best_tau = grid[g];
-        std::array<double, 3> d{};
-        std::array<double, 3> taus{grid[lo], grid[g], grid[hi]};
-        for (int k = 0; k < 3; ++k) {
-          const std::size_t idx = k == 0 ? lo : (k == 1 ? g : hi);
-          d[static_cast<std::size_t>(k)] = surface_distance(s, position[idx]);
-          if (d[static_cast<std::size_t>(k)] < best) best = d[static_cast<std::size_t>(k)], best_tau = taus[static_cast<std::size_t>(k)];
-        }
-        // parabola through the three samples (when they bracket a minimum)
-        if (lo < g && g < hi && d[1] <= d[0] && d[1] <= d[2]) {
-          const double h1 = taus[1] - taus[0], h2 = taus[2] - taus[1];
-          const double s1 = (d[1] - d[0]) / h1, s2 = (d[2] - d[1]) / h2;
-          const double curvature = (s2 - s1) / (0.5 * (h1 + h2));
-          if (curvature > 0.0) {
-            // d'(t) is linear through s1 at the first midpoint and s2 at the second
-            const double tau_min =
-                std::clamp(0.5 * (taus[0] + taus[1]) - s1 / curvature, taus[0], taus[2]);
-            const double dm = surface_distance(s, poly.jet_at_tau(tau_min).col(0));
-            if (dm < best) best = dm, best_tau = tau_min;
-          }
-        }
-        if (best < rep.min_obstacle_clearance) {
-          rep.min_obstacle_clearance = best;
-          rep.closest_obstacle = name;
-          rep.closest_obstacle_time = poly.to_time(best_tau);
-        }
-      }
-    }
-  }
+  if (report_clearance) add_obstacle_clearance(problem, poly, grid, position, &rep);
   return out;
 }
 

@@ -13,8 +13,9 @@
 //   print_level (0 = silent), sb = yes        no banner, no console journal unless print_level > 0
 //   mu_strategy, linear_solver                SolverOptions::ipopt_mu_strategy / _linear_solver
 //   hessian_approximation = exact             the problem's exact Hessian
-//   jac_c_constant / jac_d_constant           from Problem::equality/inequality_constraints_are_linear
-//   warm_start_init_point = yes, warm_start_{bound_push, bound_frac, slack_bound_push,
+//   jac_c_constant / jac_d_constant           from
+//   Problem::equality/inequality_constraints_are_linear warm_start_init_point = yes,
+//   warm_start_{bound_push, bound_frac, slack_bound_push,
 //     slack_bound_frac, mult_bound_push} = 1e-9, mu_init = 1e-6      when multipliers are given
 //   derivative_test = second-order            when SolverOptions::derivative_test; its output is
 //                                             captured into SolveResult::derivative_test_report
@@ -67,35 +68,45 @@ inline IpoptStatusWords ipopt_status_words(Ipopt::ApplicationReturnStatus s) {
       return {S::kNumericalError, "Search_Direction_Becomes_Too_Small",
               "Search Direction is becoming Too Small."};
     case Ipopt::Diverging_Iterates:
-      return {S::kNumericalError, "Diverging_Iterates", "Iterates diverging; problem might be unbounded."};
+      return {S::kNumericalError, "Diverging_Iterates",
+              "Iterates diverging; problem might be unbounded."};
     case Ipopt::User_Requested_Stop:
-      return {S::kInternalError, "User_Requested_Stop", "Stopping optimization at current point as requested by user."};
+      return {S::kInternalError, "User_Requested_Stop",
+              "Stopping optimization at current point as requested by user."};
     case Ipopt::Feasible_Point_Found:
-      return {S::kInternalError, "Feasible_Point_Found", "Feasible point for square problem found."};
+      return {S::kInternalError, "Feasible_Point_Found",
+              "Feasible point for square problem found."};
     case Ipopt::Maximum_Iterations_Exceeded:
-      return {S::kMaxIterations, "Maximum_Iterations_Exceeded", "Maximum Number of Iterations Exceeded."};
+      return {S::kMaxIterations, "Maximum_Iterations_Exceeded",
+              "Maximum Number of Iterations Exceeded."};
     case Ipopt::Restoration_Failed:
       return {S::kRestorationFailed, "Restoration_Failed", "Restoration Phase Failed."};
     case Ipopt::Error_In_Step_Computation:
-      return {S::kNumericalError, "Error_In_Step_Computation", "Error in step computation (regularization becomes too large?)!"};
+      return {S::kNumericalError, "Error_In_Step_Computation",
+              "Error in step computation (regularization becomes too large?)!"};
     case Ipopt::Maximum_CpuTime_Exceeded:
       return {S::kMaxTime, "Maximum_CpuTime_Exceeded", "Maximum CPU time exceeded."};
     case Ipopt::Not_Enough_Degrees_Of_Freedom:
-      return {S::kNumericalError, "Not_Enough_Degrees_Of_Freedom", "Problem has too few degrees of freedom."};
+      return {S::kNumericalError, "Not_Enough_Degrees_Of_Freedom",
+              "Problem has too few degrees of freedom."};
     case Ipopt::Invalid_Problem_Definition:
-      return {S::kInvalidProblem, "Invalid_Problem_Definition", "Problem has inconsistent variable bounds or constraint sides."};
+      return {S::kInvalidProblem, "Invalid_Problem_Definition",
+              "Problem has inconsistent variable bounds or constraint sides."};
     case Ipopt::Invalid_Option:
       return {S::kInvalidProblem, "Invalid_Option", "Invalid option encountered."};
     case Ipopt::Invalid_Number_Detected:
-      return {S::kEvaluationError, "Invalid_Number_Detected", "Invalid number in NLP function or derivative detected."};
+      return {S::kEvaluationError, "Invalid_Number_Detected",
+              "Invalid number in NLP function or derivative detected."};
     case Ipopt::Unrecoverable_Exception:
-      return {S::kInternalError, "Unrecoverable_Exception", "Some uncaught Ipopt exception encountered."};
+      return {S::kInternalError, "Unrecoverable_Exception",
+              "Some uncaught Ipopt exception encountered."};
     case Ipopt::NonIpopt_Exception_Thrown:
       return {S::kInternalError, "NonIpopt_Exception_Thrown", "Unknown Exception caught in Ipopt."};
     case Ipopt::Insufficient_Memory:
       return {S::kInternalError, "Insufficient_Memory", "Not enough memory."};
     case Ipopt::Internal_Error:
-      return {S::kInternalError, "Internal_Error", "INTERNAL ERROR: Unknown SolverReturn value - Notify IPOPT Authors."};
+      return {S::kInternalError, "Internal_Error",
+              "INTERNAL ERROR: Unknown SolverReturn value - Notify IPOPT Authors."};
   }
   return {S::kInternalError, "unknown", "unknown Ipopt return status"};
 }
@@ -103,7 +114,8 @@ inline IpoptStatusWords ipopt_status_words(Ipopt::ApplicationReturnStatus s) {
 /// Collects everything Ipopt prints at or below its level into a string.
 class StringJournal : public Ipopt::Journal {
  public:
-  StringJournal(const std::string& name, Ipopt::EJournalLevel level) : Ipopt::Journal(name, level) {}
+  StringJournal(const std::string& name, Ipopt::EJournalLevel level)
+      : Ipopt::Journal(name, level) {}
   std::string text;
 
  protected:
@@ -137,7 +149,10 @@ class IpoptAdapter : public Ipopt::TNLP {
 
   IpoptAdapter(nlp::Problem& problem, const nlp::WarmStart* warm, double max_seconds,
                nlp::SolveResult& result)
-      : problem_(problem), warm_(warm), max_seconds_(max_seconds), result_(result),
+      : problem_(problem),
+        warm_(warm),
+        max_seconds_(max_seconds),
+        result_(result),
         start_(std::chrono::steady_clock::now()) {}
 
   bool time_limit_hit() const { return time_limit_hit_; }
@@ -156,16 +171,15 @@ class IpoptAdapter : public Ipopt::TNLP {
     });
   }
 
-  bool get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number* g_l,
-                       Number* g_u) override {
+  bool get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number* g_l, Number* g_u) override {
     return guard([&] {
       problem_.bounds(x_l, x_u, g_l, g_u);
       return true;
     });
   }
 
-  bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number* z_L,
-                          Number* z_U, Index m, bool init_lambda, Number* lambda) override {
+  bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number* z_L, Number* z_U,
+                          Index m, bool init_lambda, Number* lambda) override {
     return guard([&] {
       if (init_x) {
         if (warm_ && warm_->x.size() == n) {
@@ -213,9 +227,8 @@ class IpoptAdapter : public Ipopt::TNLP {
       return problem_.jacobian(x, new_x, values);
     });
   }
-  bool eval_h(Index, const Number* x, bool new_x, Number obj_factor, Index,
-              const Number* lambda, bool, Index nele_hess, Index* iRow, Index* jCol,
-              Number* values) override {
+  bool eval_h(Index, const Number* x, bool new_x, Number obj_factor, Index, const Number* lambda,
+              bool, Index nele_hess, Index* iRow, Index* jCol, Number* values) override {
     return evaluation([&] {
       if (values == nullptr) {
         const nlp::Sparsity& s = problem_.hessian_sparsity();
@@ -327,8 +340,7 @@ inline nlp::SolveResult solve_with_ipopt(nlp::Problem& problem, const nlp::Solve
     o->SetStringValue("linear_solver", options.ipopt_linear_solver);
     o->SetStringValue("hessian_approximation", "exact");
     o->SetStringValue("jac_c_constant", problem.equality_constraints_are_linear() ? "yes" : "no");
-    o->SetStringValue("jac_d_constant",
-                      problem.inequality_constraints_are_linear() ? "yes" : "no");
+    o->SetStringValue("jac_d_constant", problem.inequality_constraints_are_linear() ? "yes" : "no");
     if (multipliers) {
       o->SetStringValue("warm_start_init_point", "yes");
       o->SetNumericValue("warm_start_bound_push", 1e-9);
