@@ -3,7 +3,9 @@
 # sampling (seed 20260101, at least 1.6 m between trunk surfaces, 2 m clear around start and
 # goal). The vehicle crosses it diagonally at about 1.5 m, where the trunks have almost their full
 # radius ((1.5 - 5)/5)^10 = 0.03). Margin: 0.25 m of distance. Obstacle problems have many local
-# minima, so the planner also tries 2 detours and keeps the best verified plan.
+# minima, so the planner also tries 2 detours and keeps the best verified plan. With 41 obstacles
+# the NLP keeps obstacle rows only near each trunk (plan.screening); the dense check adds rows
+# back wherever the path cuts a trunk between them, so the plan is verified all the same.
 name: random-forest
 vehicle: {mass: 0.5, inertia: [0.002, 0.002, 0.004], arm_length: 0.2, gravity: 9.81}
 plan:
@@ -60,6 +62,7 @@ plan:
     - {name: "tree 40", center: [1.52, 11.04, 5], semi_axes: [0.3, 0.3, 5], exponents: [2, 2, 10]}
     - {name: "tree 41", center: [13.91, 18.47, 5], semi_axes: [0.37, 0.37, 5], exponents: [2, 2, 10]}
   safety_margin: {value: 0.25, kind: distance}
+  screening: {obstacle_distance: 1.5, lift: true}   # smaller NLPs; the dense check adds rows back
   initial_guess: {multi_start: 2, seed: 3}
   solver: {name: ipopt, tolerance: 1.0e-8, max_iterations: 2000, max_seconds: 60}
   verify: {points_per_interval: 100, refine: true, on_violation: fail}

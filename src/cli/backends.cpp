@@ -7,8 +7,11 @@
 
 namespace flatquad::cli {
 
-PlanResult run_planner(const PlanningProblem& problem, const PlannerLog& log) {
+PlanResult run_planner(const PlanningProblem& problem, const PlannerTuning& tuning,
+                       const PlannerLog& log) {
   PlannerOptions options;
+  options.obstacle_screening_distance = tuning.obstacle_screening_distance;
+  options.screen_lift = tuning.screen_lift;
   options.log = log;
   return plan(problem, options);
 }

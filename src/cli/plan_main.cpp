@@ -90,7 +90,7 @@ int run(int argc, char** argv) {
   try {
     cli::PlannerLog log;
     if (verbose) log = [](const std::string& line) { std::cerr << "flatquad-plan: " << line << "\n"; };
-    result = cli::run_planner(scenario.problem, log);
+    result = cli::run_planner(scenario.problem, scenario.planner, log);
   } catch (const flatquad::Error& e) {
     cli::print_error(scenario.file + ": the planner rejected the problem: " + e.what());
     return cli::kExitBadInput;

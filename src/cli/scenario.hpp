@@ -32,11 +32,22 @@ struct TrackSpec {
   SimulationOptions simulation;  ///< integrator, rates, duration, divergence limit
 };
 
+/// Planner options beyond the problem itself (`plan.screening`): they only make the NLP smaller;
+/// rows left out are added back wherever the dense check finds a violation (docs/planner.md).
+struct PlannerTuning {
+  /// Obstacle rows only at collocation points within this distance [m] of the obstacle's
+  /// margin-inflated bounding box; infinity keeps every row (the paper's formulation).
+  double obstacle_screening_distance = kUnbounded;
+  /// Lift rows only where g + z'' comes near its bound.
+  bool screen_lift = false;
+};
+
 struct Scenario {
   std::string file;  ///< the path as given (used in messages)
   std::string name;
   bool has_plan = false;
   PlanningProblem problem;  ///< vehicle and name are filled even without a plan section
+  PlannerTuning planner;
   bool has_track = false;
   TrackSpec track;
 };

@@ -397,10 +397,16 @@ void check_sizes(const YamlMap& plan, const PlanningProblem& p) {
 }
 
 PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
-                          const std::string& name, bool require_flat) {
+                          const std::string& name, bool require_flat, PlannerTuning* tuning) {
   const YamlMap m = v.map({"horizon", "t0", "cost", "effort_weights", "effort_quadrature_points",
                            "spline", "collocation", "start", "goal", "bounds", "obstacles",
-                           "safety_margin", "method", "initial_guess", "solver", "verify"});
+                           "safety_margin", "method", "initial_guess", "solver", "verify",
+                           "screening"});
+  if (auto sc = m.find("screening")) {
+    const YamlMap sm = sc->map({"obstacle_distance", "lift"});
+    if (auto d = sm.find("obstacle_distance")) tuning->obstacle_screening_distance = d->non_negative();
+    if (auto l = sm.find("lift")) tuning->screen_lift = l->boolean();
+  }
   PlanningProblem p;
   p.name = name;
   p.vehicle = vehicle;
@@ -839,7 +845,7 @@ Scenario load_root(const YamlValue& root, const std::string& file, const LoadOpt
   s.problem.name = s.name;
   s.problem.vehicle = load_vehicle(m.at("vehicle"));
   if (auto p = m.find("plan")) {
-    s.problem = load_plan(*p, s.problem.vehicle, s.name, options.require_flat_method);
+    s.problem = load_plan(*p, s.problem.vehicle, s.name, options.require_flat_method, &s.planner);
     s.has_plan = true;
   } else if (options.require_plan) {
     root.fail("missing required key 'plan'");

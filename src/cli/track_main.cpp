@@ -175,7 +175,7 @@ int run(int argc, char** argv) {
       if (verbose) {
         log = [](const std::string& line) { std::cerr << "flatquad-track: " << line << "\n"; };
       }
-      planned = cli::run_planner(scenario.problem, log);
+      planned = cli::run_planner(scenario.problem, scenario.planner, log);
     } catch (const flatquad::Error& e) {
       cli::print_error(scenario.file + ": the planner rejected the problem: " + e.what());
       return cli::kExitBadInput;

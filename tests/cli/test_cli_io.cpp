@@ -152,6 +152,7 @@ plan:
   bounds:
     attitude_deg: {min: [-45, -60], max: [45, 60]}
     rates_deg: {max: [180, 360]}
+  screening: {obstacle_distance: 2.5}
 track:
   poles: {x: [-5, -5, -5, -5], y: [[-2, 1], [-3, 2]], z: [-5, -5]}
   controllers: [ff]
@@ -176,6 +177,8 @@ TEST(ScenarioLoader, DegreesBecomeRadiansAndDefaultsApply) {
   EXPECT_DOUBLE_EQ(s.problem.bounds.roll_rate.max, 360 * deg);
   EXPECT_EQ(s.problem.bounds.roll_rate.min, -flatquad::kUnbounded);  // one-sided
   EXPECT_EQ(s.problem.cost.derivative_order, 4);
+  EXPECT_EQ(s.planner.obstacle_screening_distance, 2.5);
+  EXPECT_FALSE(s.planner.screen_lift);
   EXPECT_DOUBLE_EQ(s.track.plant.noise.attitude, 1 * deg);
   EXPECT_EQ(s.track.plant.noise.rates, 0.5);
   EXPECT_DOUBLE_EQ(s.track.plant.initial_offset[flatquad::state_index::kTheta], 2 * deg);
