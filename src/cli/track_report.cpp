@@ -51,6 +51,13 @@ std::string track_table(const std::vector<TrackOutcome>& outcomes) {
   for (const auto& o : outcomes) {
     const TrackingMetrics& m = o.result.metrics;
     const IntegratorStatistics& s = o.result.statistics;
+    if (o.result.samples.empty()) {  // stopped before the first sample: no metrics to show
+      std::vector<std::string> row(header.size(), "-");
+      row.front() = to_string(o.controller);
+      row.back() = o.status();
+      rows.push_back(row);
+      continue;
+    }
     rows.push_back({to_string(o.controller), cell(m.rms_error[0]), cell(m.rms_error[1]),
                     cell(m.rms_error[2]), cell(m.rms_error_3d), cell(m.max_abs_error[0]),
                     cell(m.max_abs_error[1]), cell(m.max_abs_error[2]), cell(m.max_error_3d),
