@@ -284,6 +284,61 @@ void write_violation(JsonWriter& j, const ConstraintViolation& v) {
   j.end_object();
 }
 
+// The initial collocation grid, obstacles, safety margin and bounds of the problem, so that a plot
+// can draw the problem as the constraints see it (scripts/plot_figures.py). Angles in radians;
+// null where unbounded.
+void write_problem_geometry(JsonWriter& j, const PlanningProblem& p) {
+  auto vec3 = [](const Eigen::Vector3d& v) { return std::vector<double>{v[0], v[1], v[2]}; };
+  auto interval = [&j](const char* name, const Interval& a) {
+    j.key(name).begin_object();
+    j.key("min").value(a.min);
+    j.key("max").value(a.max);
+    j.end_object();
+  };
+  auto pair = [&j](const char* name, const Interval& a, const Interval& b) {
+    j.key(name).begin_object();
+    j.key("min").numbers({a.min, b.min});
+    j.key("max").numbers({a.max, b.max});
+    j.end_object();
+  };
+  j.key("collocation").begin_object();  // the grid before refinement added points
+  j.key("points").value(p.collocation.points);
+  const bool uniform = p.collocation.nodes == NodeDistribution::kUniform;
+  j.key("nodes").value(uniform ? "uniform" : "chebyshev_gauss_lobatto");
+  j.end_object();
+  j.key("obstacles").begin_array();
+  for (std::size_t k = 0; k < p.obstacles.size(); ++k) {
+    const Superellipsoid& ob = p.obstacles[k];
+    j.begin_object();
+    j.key("name").value(ob.name.empty() ? "obstacle " + std::to_string(k + 1) : ob.name);
+    j.key("center").numbers(vec3(ob.center));
+    j.key("semi_axes").numbers(vec3(ob.semi_axes));
+    j.key("exponents").numbers(vec3(ob.exponents));
+    j.end_object();
+  }
+  j.end_array();
+  j.key("safety_margin").begin_object();
+  j.key("value").value(p.safety_margin.value);
+  j.key("kind").value(p.safety_margin.kind == SafetyMarginKind::kDistance ? "distance"
+                                                                          : "level_set");
+  j.end_object();
+  const BoundsSpec& b = p.bounds;
+  j.key("bounds").begin_object();
+  j.key("position").begin_object();
+  j.key("min").numbers(vec3(b.position_min));
+  j.key("max").numbers(vec3(b.position_max));
+  j.end_object();
+  pair("attitude", b.pitch, b.roll);
+  pair("rates", b.pitch_rate, b.roll_rate);
+  interval("thrust", b.thrust);
+  pair("torques", b.pitch_torque, b.roll_torque);
+  j.key("speed").begin_object();
+  j.key("max").value(b.max_speed);
+  j.end_object();
+  j.key("min_lift_acceleration").value(b.min_lift_acceleration);
+  j.end_object();
+}
+
 }  // namespace
 
 void write_plan_summary(JsonWriter& j, const Scenario& scenario, const PlanResult& r,
@@ -315,6 +370,7 @@ void write_plan_summary(JsonWriter& j, const Scenario& scenario, const PlanResul
   j.key("num_variables").value(r.num_variables);
   j.key("num_constraints").value(r.num_constraints);
   j.key("collocation_times").numbers(r.collocation_times);
+  write_problem_geometry(j, scenario.problem);
   const VerificationReport& v = r.verification;
   j.key("verification").begin_object();
   j.key("passed").value(v.passed);
