@@ -73,6 +73,27 @@ TEST(PaperSimulation1, SolvesVerifiesAndMeetsTheBoundaryStates) {
   EXPECT_TRUE(r.verification.passed);
   EXPECT_EQ(r.verification.grid_points, 24 * 100 + 1);
   expect_boundary_states(p, r.trajectory, 1e-8);
+  // the same dense grid evaluated independently (B-spline jets, obstacle_constraint): every
+  // constraint of Simulation 1 within the tolerance at each of its points
+  const Eigen::VectorXd cgl = chebyshev_gauss_lobatto_points(25);
+  std::vector<double> grid;
+  for (int i = 0; i + 1 < cgl.size(); ++i) {
+    for (int k = 0; k < 100; ++k) grid.push_back(cgl[i] + (cgl[i + 1] - cgl[i]) * k / 100.0);
+  }
+  grid.push_back(1.0);
+  ASSERT_EQ(static_cast<int>(grid.size()), r.verification.grid_points);
+  for (double tau : grid) {
+    const FlatJet J = r.trajectory.jet<4>(2.5 * (tau + 1.0));
+    for (const Superellipsoid& ob : p.obstacles) {
+      const ConstraintSurface s = constraint_surface(ob, p.safety_margin);
+      EXPECT_GT(obstacle_constraint(s, J(0, 0), J(1, 0), J(2, 0)), -1e-6) << ob.name << " " << tau;
+    }
+    EXPECT_GT(J(2, 2) + p.vehicle.gravity, p.bounds.min_lift_acceleration);
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_GT(J(a, 0), p.bounds.position_min[a] - 1e-6);
+      EXPECT_LT(J(a, 0), p.bounds.position_max[a] + 1e-6);
+    }
+  }
   // independent of verification.hpp: 20000 samples of the B-spline itself
   expect_feasible_everywhere(p, r.trajectory, 20000, 1e-6);
   // the reported clearance is the smallest distance to a nominal surface along the path
