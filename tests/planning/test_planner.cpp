@@ -216,6 +216,23 @@ TEST(PaperSimulation1, MultiStartKeepsTheBestVerifiedPlan) {
   EXPECT_LE(multi.objective, single.objective + 1e-9);
 }
 
+TEST(PaperSimulation1, WarmStartFromAPreviousPlanReachesItAgainFaster) {
+  const PlanningProblem p = fqt::paper_simulation_1();
+  const PlanResult first = plan(p);
+  ASSERT_EQ(first.status, PlanStatus::kVerified) << first.message;
+  PlannerOptions o;
+  o.initial_trajectory = first.trajectory;
+  const PlanResult again = plan(p, o);
+  ASSERT_EQ(again.status, PlanStatus::kVerified) << again.message;
+  EXPECT_LT(again.total_iterations, first.total_iterations);
+  EXPECT_NEAR(again.objective, first.objective, 1e-3 * first.objective);
+  // a trajectory of another spline is ignored, not misread
+  PlanningProblem other = p;
+  other.spline = SplineSpec{4, 8, 5};
+  const PlanResult ignored = plan(other, o);
+  EXPECT_EQ(ignored.status, PlanStatus::kVerified) << ignored.message;
+}
+
 TEST(PlannerFailures, IterationLimitIsASolverFailureInIpoptsWords) {
   PlanningProblem p = fqt::paper_simulation_1();
   p.solver.max_iterations = 2;

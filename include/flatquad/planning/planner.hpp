@@ -16,6 +16,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -65,6 +66,10 @@ struct PlannerOptions {
   bool warm_start_multipliers = false;
   /// Compute the clearance to the nominal obstacle surfaces in the report (exact distances).
   bool report_clearance = true;
+  /// Warm start from a previous plan (replanning): its control points, and its horizon when the
+  /// horizon is free, replace the first start's guess. Used when its spline (N, r, s) equals the
+  /// problem's, ignored otherwise.
+  std::optional<FlatTrajectory> initial_trajectory;
   /// Called with one line per solve when set (progress, diagnostics).
   std::function<void(const std::string&)> log;
 };
@@ -234,13 +239,22 @@ inline StartOutcome run_start(const PlanningProblem& problem,
                               const std::vector<ConstraintFamily>& families,
                               const std::vector<double>& taus, const std::vector<double>& grid,
                               const GuessPath& path, const PlannerOptions& options,
-                              const std::string& label) {
+                              const std::string& label, const FlatTrajectory* initial = nullptr) {
   StartOutcome out;
   auto t_setup = std::chrono::steady_clock::now();
   const KnotVector knots = KnotVector::clamped_uniform(
       problem.spline.intervals, problem.spline.order, problem.spline.smoothness);
-  const double T0 = problem.horizon.duration;
-  const std::array<Eigen::VectorXd, 3> alpha0 = fit_control_points(problem, knots, path, T0);
+  double T0 = problem.horizon.duration;
+  std::array<Eigen::VectorXd, 3> alpha0;
+  if (initial != nullptr) {
+    // a previous plan with the same spline: its control points (and horizon) as they are
+    for (int a = 0; a < 3; ++a) alpha0[static_cast<std::size_t>(a)] = initial->control_points(a);
+    if (problem.horizon.free) {
+      T0 = std::clamp(initial->duration(), problem.horizon.min, problem.horizon.max);
+    }
+  } else {
+    alpha0 = fit_control_points(problem, knots, path, T0);
+  }
   const FlatTrajectory guess(knots, alpha0, problem.t0, problem.t0 + T0);
   std::vector<ConstraintSite> sites = initial_sites(problem, families, taus, guess, options);
   out.nlp = std::make_unique<FlatPlanningNlp>(problem, sites, options.nlp);
@@ -360,7 +374,19 @@ inline PlanResult plan(const PlanningProblem& problem, const PlannerOptions& opt
 
     // starts: the default guess, then the detours
     std::vector<std::pair<std::string, GuessPath>> starts;
-    if (problem.initial_guess.kind == InitialGuessKind::kWaypoints) {
+    const FlatTrajectory* initial = nullptr;
+    if (options.initial_trajectory.has_value()) {
+      const KnotVector& kv = options.initial_trajectory->knots();
+      if (kv.intervals() == problem.spline.intervals && kv.order() == problem.spline.order &&
+          kv.smoothness() == problem.spline.smoothness) {
+        initial = &*options.initial_trajectory;
+      } else if (options.log) {
+        options.log("initial trajectory ignored: its spline differs from the problem's");
+      }
+    }
+    if (initial != nullptr) {
+      starts.emplace_back("previous plan", straight_line_path(problem));
+    } else if (problem.initial_guess.kind == InitialGuessKind::kWaypoints) {
       starts.emplace_back("waypoints", polyline_path(problem, problem.initial_guess.waypoints));
     } else {
       starts.emplace_back("straight line", straight_line_path(problem));
@@ -372,8 +398,9 @@ inline PlanResult plan(const PlanningProblem& problem, const PlannerOptions& opt
     result.setup_seconds = detail::seconds_since(t_start);
 
     std::vector<detail::StartOutcome> outcomes;
-    for (const auto& [label, path] : starts) {
-      outcomes.push_back(detail::run_start(problem, families, taus, grid, path, options, label));
+    for (std::size_t k = 0; k < starts.size(); ++k) {
+      outcomes.push_back(detail::run_start(problem, families, taus, grid, starts[k].second, options,
+                                           starts[k].first, k == 0 ? initial : nullptr));
       const detail::StartOutcome& o = outcomes.back();
       result.solves += o.solves;
       result.total_iterations += o.iterations;
