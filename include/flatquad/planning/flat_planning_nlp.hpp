@@ -607,13 +607,29 @@ class FlatPlanningNlp final : public nlp::Problem {
 
   int hessian_position(int row, int col) {
     if (row < col) std::swap(row, col);
-    const std::int64_t key = static_cast<std::int64_t>(row) * n_ + col;
-    const auto it = hessian_index_.find(key);
-    if (it != hessian_index_.end()) return it->second;
+    // a dense lower-triangle index for the usual small n, a hash map beyond
+    constexpr int kDenseIndexLimit = 2048;
+    int* slot = nullptr;
+    if (n_ <= kDenseIndexLimit) {
+      if (hessian_dense_index_.empty()) {
+        hessian_dense_index_.assign(static_cast<std::size_t>(n_) * (n_ + 1) / 2, -1);
+      }
+      slot = &hessian_dense_index_[static_cast<std::size_t>(row) * (row + 1) / 2 +
+                                   static_cast<std::size_t>(col)];
+      if (*slot >= 0) return *slot;
+    } else {
+      const std::int64_t key = static_cast<std::int64_t>(row) * n_ + col;
+      const auto it = hessian_index_.find(key);
+      if (it != hessian_index_.end()) return it->second;
+    }
     const int index = hessian_.nonzeros();
     hessian_.rows.push_back(row);
     hessian_.cols.push_back(col);
-    hessian_index_.emplace(key, index);
+    if (slot != nullptr) {
+      *slot = index;
+    } else {
+      hessian_index_.emplace(static_cast<std::int64_t>(row) * n_ + col, index);
+    }
     return index;
   }
 
@@ -666,18 +682,25 @@ class FlatPlanningNlp final : public nlp::Problem {
     // structural Hessian pairs (v >= w)
     t.pair_begin = static_cast<int>(pairs_.size());
     if (!t.entries.linear) {
+      // axes through which each local variable enters; a separable function couples two
+      // variables only through a common axis
+      std::array<unsigned, 64> small_mask{};
+      std::vector<unsigned> big_mask;
+      unsigned* mask = small_mask.data();
+      if (L > 64) {
+        big_mask.assign(static_cast<std::size_t>(L), 0u);
+        mask = big_mask.data();
+      }
+      for (int v = 0; v < L; ++v) {
+        mask[v] = 0u;
+        for (int i = 0; i < K; ++i) {
+          if (C[v * K + i] != 0.0)
+            mask[v] |= 1u << t.entries.entries[static_cast<std::size_t>(i)].axis;
+        }
+      }
       for (int v = 0; v < L; ++v) {
         for (int w = 0; w <= v; ++w) {
-          bool nonzero = false;
-          for (int i = 0; i < K && !nonzero; ++i) {
-            if (C[v * K + i] == 0.0) continue;
-            for (int i2 = 0; i2 < K && !nonzero; ++i2) {
-              if (C[w * K + i2] == 0.0) continue;
-              const bool same_axis = t.entries.entries[static_cast<std::size_t>(i)].axis ==
-                                     t.entries.entries[static_cast<std::size_t>(i2)].axis;
-              nonzero = same_axis || !t.entries.separable;
-            }
-          }
+          const bool nonzero = t.entries.separable ? (mask[v] & mask[w]) != 0u : true;
           if (nonzero) {
             pairs_.push_back({v, w});
             pair_positions_.push_back(hessian_position(vars[static_cast<std::size_t>(v)],
@@ -726,6 +749,8 @@ class FlatPlanningNlp final : public nlp::Problem {
     qy_.assign(static_cast<std::size_t>(n_free_), 0.0);
     scratch_.assign(static_cast<std::size_t>(std::max(1, max_local_)), 0.0);
     hessian_index_.clear();
+    hessian_dense_index_.clear();
+    hessian_dense_index_.shrink_to_fit();
   }
 
   // ---- evaluation ---------------------------------------------------------------------------
@@ -997,7 +1022,8 @@ class FlatPlanningNlp final : public nlp::Problem {
   int horizon_diagonal_position_ = 0;
 
   nlp::Sparsity jacobian_, hessian_;
-  std::unordered_map<std::int64_t, int> hessian_index_;
+  std::unordered_map<std::int64_t, int> hessian_index_;  ///< construction only
+  std::vector<int> hessian_dense_index_;                 ///< construction only
 
   Eigen::VectorXd x0_;
 
