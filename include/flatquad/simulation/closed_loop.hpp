@@ -10,6 +10,9 @@
 //    side. Sampled mode (control_rate > 0, as an autopilot): zero-order hold, the controller runs
 //    at t0 + k / control_rate and CVODE is reinitialized at every sample. CVODE is also
 //    reinitialized wherever the held noise changes, so it never steps across a discontinuity.
+//    Likewise at the reference's end tf when the run goes beyond it: the reference is held there
+//    with zero derivatives, so its jet jumps (z'' and z''' are free at a level-attitude goal, the
+//    snap of x and y too), and with the controller inside the right-hand side so does the ODE.
 //  * Output samples at t0 + i / output_rate (and at the end), with t, reference, state, inputs
 //    and position errors; metrics over these samples; control effort integral_0^T u_i^2 dt as
 //    extra ODE states (exact to the integrator tolerance in both modes).
@@ -335,13 +338,18 @@ SimulationResult simulate_closed_loop(const TrajectoryTracker<Reference>& tracke
   long out_i = 1, ctrl_k = 1;
   std::size_t noise_k = noise.enabled() ? noise.index(t0) + 1 : 0;
   const double inf = std::numeric_limits<double>::infinity();
+  // The reference's end, where its jet jumps (see the header comment); only the continuous
+  // mode's right-hand side sees the reference.
+  const double t_ref_end = tracker.reference().tf();
+  bool ref_end_ahead = !sampled && t_ref_end > t0 + tol && t_ref_end < t_end - tol;
   double t = t0;
   while (running && t < t_end - tol) {
     const double t_out = t0 + static_cast<double>(out_i) / sim.output_rate;
     const double t_ctrl = sampled ? t0 + static_cast<double>(ctrl_k) / sim.control_rate : inf;
     const double t_noise =
         (!sampled && noise.enabled()) ? t0 + static_cast<double>(noise_k) / noise.rate() : inf;
-    const double te = std::min({t_out, t_ctrl, t_noise, t_end});
+    const double t_jump = ref_end_ahead ? t_ref_end : inf;
+    const double te = std::min({t_out, t_ctrl, t_noise, t_jump, t_end});
     rhs_control_status = ControlStatus::kOk;
     const IntegratorStatus status = integrator.advance_to(te);
     if (status != IntegratorStatus::kOk) {
@@ -372,6 +380,10 @@ SimulationResult simulate_closed_loop(const TrajectoryTracker<Reference>& tracke
     const bool is_noise = std::abs(te - t_noise) <= tol;
     const bool is_end = std::abs(te - t_end) <= tol;
     bool reinit = false;
+    if (ref_end_ahead && std::abs(te - t_jump) <= tol) {
+      ref_end_ahead = false;
+      reinit = true;
+    }
     if (is_noise) {
       noise_now = noise.at(noise_k++);
       reinit = true;
