@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """The paper's figures (Abadi et al. 2019, Figures 5-15), a 3-D view and an overview sheet, drawn
 from what flatquad-plan and flatquad-track write.
 
