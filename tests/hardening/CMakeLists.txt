@@ -5,3 +5,15 @@ if(TARGET flatquad::cvode)
   flatquad_add_test(test_hardening_closed_loop LABEL fast SOURCES test_closed_loop_failures.cpp
     LIBS flatquad::cvode)
 endif()
+if(TARGET flatquad-plan AND TARGET flatquad-track)
+  set(hardening_cli_exes
+    FLATQUAD_PLAN_EXE="$<TARGET_FILE:flatquad-plan>"
+    FLATQUAD_TRACK_EXE="$<TARGET_FILE:flatquad-track>"
+    FLATQUAD_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+  # The real executables on failing computations (a few seconds).
+  flatquad_add_test(test_hardening_cli_failures LABEL fast SOURCES test_cli_failures.cpp
+    LIBS yaml-cpp)
+  target_compile_definitions(test_hardening_cli_failures PRIVATE ${hardening_cli_exes})
+  target_include_directories(test_hardening_cli_failures PRIVATE ${PROJECT_SOURCE_DIR}/tests/cli)
+  add_dependencies(test_hardening_cli_failures flatquad-plan flatquad-track)
+endif()
