@@ -2,7 +2,9 @@
 #include "atomic_file.hpp"
 
 #include <fcntl.h>
+#include <pthread.h>
 #include <sys/stat.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -46,13 +48,43 @@ void release_slot(int slot) {
   g_in_use[slot] = 0;
 }
 
+// The thread that installed the handlers (main). Libraries start threads of their own (the BLAS
+// under Ipopt), and the kernel may run the handler on any of them, concurrently with the main
+// thread creating or renaming a file; the handler therefore forwards the signal to the main
+// thread, which blocks it around those steps (SignalBlock), so the slots it reads are complete.
+volatile std::sig_atomic_t g_main_tid = 0;
+
 extern "C" void cleanup_and_reraise(int sig) {
+  const auto self = static_cast<std::sig_atomic_t>(::syscall(SYS_gettid));
+  if (g_main_tid != 0 && self != g_main_tid) {
+    ::syscall(SYS_tgkill, ::getpid(), g_main_tid, sig);  // pending there until it unblocks
+    return;
+  }
   for (int i = 0; i < kSlots; ++i) {
     if (g_in_use[i]) ::unlink(g_paths[i]);
   }
   std::signal(sig, SIG_DFL);
   std::raise(sig);
 }
+
+/// Blocks SIGINT, SIGTERM and SIGHUP in this thread while it lives.
+class SignalBlock {
+ public:
+  SignalBlock() {
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGTERM);
+    sigaddset(&set, SIGHUP);
+    ::pthread_sigmask(SIG_BLOCK, &set, &previous_);
+  }
+  ~SignalBlock() { ::pthread_sigmask(SIG_SETMASK, &previous_, nullptr); }
+  SignalBlock(const SignalBlock&) = delete;
+  SignalBlock& operator=(const SignalBlock&) = delete;
+
+ private:
+  sigset_t previous_;
+};
 
 mode_t file_mode() {
   static const mode_t mode = [] {
@@ -74,10 +106,17 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
   require(!name.empty() && name != "." && name != "..",
           "cannot write '" + path_ + "': expected a file name, got a directory");
   std::string templ = (dir / ("." + name + ".tmp-XXXXXX")).string();
-  // Claim the cleanup slot before the file exists, so a signal between mkstemp and the claim
-  // cannot leave it behind; the slot's path is updated once mkstemp has chosen the name.
-  slot_ = claim_slot(templ);
-  const int fd = ::mkstemp(templ.data());
+  int fd = -1;
+  {
+    // Signals wait until the file exists and its name is in the cleanup slot.
+    const SignalBlock block;
+    slot_ = claim_slot(templ);
+    fd = ::mkstemp(templ.data());
+    if (fd >= 0 && slot_ >= 0) {
+      std::lock_guard<std::mutex> lock(g_mutex);
+      std::memcpy(g_paths[slot_], templ.c_str(), templ.size() + 1);
+    }
+  }
   if (fd < 0) {
     const int err = errno;
     release_slot(slot_);
@@ -86,10 +125,6 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
                 dir.string() + "': " + std::strerror(err));
   }
   temp_path_ = templ;
-  if (slot_ >= 0) {
-    std::lock_guard<std::mutex> lock(g_mutex);
-    std::memcpy(g_paths[slot_], temp_path_.c_str(), temp_path_.size() + 1);
-  }
   ::fchmod(fd, file_mode());
   file_ = ::fdopen(fd, "wb");
   if (!file_) {
@@ -129,6 +164,7 @@ void AtomicFile::commit() {
     discard();
     throw Error("cannot write '" + path_ + "': " + std::strerror(err));
   }
+  const SignalBlock block;  // the rename and the release of the slot go together
   if (std::rename(temp_path_.c_str(), path_.c_str()) != 0) {
     const int rename_err = errno;
     discard();
@@ -148,6 +184,7 @@ void write_file_atomically(const std::string& path, const std::string& contents)
 void install_signal_cleanup() {
   static std::once_flag once;
   std::call_once(once, [] {
+    g_main_tid = static_cast<std::sig_atomic_t>(::syscall(SYS_gettid));
     struct sigaction action {};
     action.sa_handler = &cleanup_and_reraise;
     sigemptyset(&action.sa_mask);

@@ -43,7 +43,9 @@ class AtomicFile {
 void write_file_atomically(const std::string& path, const std::string& contents);
 
 /// Installs SIGINT/SIGTERM handlers that unlink the temporary files of live AtomicFiles and then
-/// re-raise the signal with its default action (exit status 128 + signal). Idempotent.
+/// re-raise the signal with its default action (exit status 128 + signal). Idempotent. Call it
+/// from the main thread (the one that writes the files): a signal that the kernel hands to
+/// another thread is forwarded there.
 void install_signal_cleanup();
 
 }  // namespace flatquad::cli
