@@ -16,4 +16,10 @@ if(TARGET flatquad-plan AND TARGET flatquad-track)
   target_compile_definitions(test_hardening_cli_failures PRIVATE ${hardening_cli_exes})
   target_include_directories(test_hardening_cli_failures PRIVATE ${PROJECT_SOURCE_DIR}/tests/cli)
   add_dependencies(test_hardening_cli_failures flatquad-plan flatquad-track)
+
+  # SIGINT and SIGTERM at many moments of long runs (half a minute): slow.
+  flatquad_add_test(test_hardening_interrupts LABEL slow SOURCES test_interrupts.cpp)
+  target_compile_definitions(test_hardening_interrupts PRIVATE ${hardening_cli_exes})
+  target_include_directories(test_hardening_interrupts PRIVATE ${PROJECT_SOURCE_DIR}/tests/cli)
+  add_dependencies(test_hardening_interrupts flatquad-plan flatquad-track)
 endif()
