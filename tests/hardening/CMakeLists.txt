@@ -5,6 +5,10 @@ if(TARGET flatquad::cvode)
   flatquad_add_test(test_hardening_closed_loop LABEL fast SOURCES test_closed_loop_failures.cpp
     LIBS flatquad::cvode)
 endif()
+if(TARGET flatquad::ipopt AND TARGET flatquad::nlopt)
+  flatquad_add_test(test_hardening_solvers LABEL fast SOURCES test_solver_failures.cpp
+    LIBS flatquad::ipopt flatquad::nlopt)
+endif()
 if(TARGET flatquad-plan AND TARGET flatquad-track)
   set(hardening_cli_exes
     FLATQUAD_PLAN_EXE="$<TARGET_FILE:flatquad-plan>"
@@ -16,6 +20,13 @@ if(TARGET flatquad-plan AND TARGET flatquad-track)
   target_compile_definitions(test_hardening_cli_failures PRIVATE ${hardening_cli_exes})
   target_include_directories(test_hardening_cli_failures PRIVATE ${PROJECT_SOURCE_DIR}/tests/cli)
   add_dependencies(test_hardening_cli_failures flatquad-plan flatquad-track)
+
+  # Byte-identical reruns of the commands; planners and simulations in threads (seconds).
+  flatquad_add_test(test_hardening_determinism LABEL fast SOURCES test_determinism.cpp
+    LIBS flatquad_cli_core)
+  target_compile_definitions(test_hardening_determinism PRIVATE ${hardening_cli_exes})
+  target_include_directories(test_hardening_determinism PRIVATE ${PROJECT_SOURCE_DIR}/tests/cli)
+  add_dependencies(test_hardening_determinism flatquad-plan flatquad-track)
 
   # SIGINT and SIGTERM at many moments of long runs (half a minute): slow.
   flatquad_add_test(test_hardening_interrupts LABEL slow SOURCES test_interrupts.cpp)

@@ -19,7 +19,8 @@
 //     slack_bound_frac, mult_bound_push} = 1e-9, mu_init = 1e-6      when multipliers are given
 //   derivative_test = second-order            when SolverOptions::derivative_test; its output is
 //                                             captured into SolveResult::derivative_test_report
-// No options file is read (an ipopt.opt in the working directory is ignored). Benchmarks may
+// No options file is read (an ipopt.opt in the working directory is ignored). Solves with MUMPS
+// are serialized process-wide (see detail::mumps_mutex()); other work runs in parallel. Benchmarks may
 // define FLATQUAD_IPOPT_EXTRA_OPTIONS(options_list) before including this header to set more
 // Ipopt options (it runs after the ones above).
 #pragma once
@@ -29,6 +30,7 @@
 #include <cstdarg>
 #include <cstdio>
 #include <exception>
+#include <mutex>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -141,6 +143,15 @@ class StringJournal : public Ipopt::Journal {
   }
   void FlushBufferImpl() override {}
 };
+
+/// MUMPS (the linear solver Debian's Ipopt ships) keeps Fortran module state: two
+/// factorizations at once in one process abort it ("PB allocation in DMUMPS_LOAD_INIT", then
+/// exit). Ipopt solves with MUMPS therefore take this lock, from before the application exists
+/// to after it is destroyed.
+inline std::mutex& mumps_mutex() {
+  static std::mutex m;
+  return m;
+}
 
 class IpoptAdapter : public Ipopt::TNLP {
  public:
@@ -314,6 +325,10 @@ inline nlp::SolveResult solve_with_ipopt(nlp::Problem& problem, const nlp::Solve
                                          const nlp::WarmStart* warm = nullptr) {
   nlp::SolveResult result;
   result.solver = "ipopt";
+  // Taken before the clock starts: waiting for another thread's solve counts neither towards
+  // max_seconds nor towards result.seconds. Released after `app` (declared below) is destroyed.
+  std::unique_lock<std::mutex> mumps_lock(detail::mumps_mutex(), std::defer_lock);
+  if (options.ipopt_linear_solver == "mumps") mumps_lock.lock();
   const auto start = std::chrono::steady_clock::now();
   try {
     const int n = problem.num_variables(), m = problem.num_constraints();
@@ -396,7 +411,11 @@ inline nlp::SolveResult solve_with_ipopt(nlp::Problem& problem, const nlp::Solve
       }
       if (nlp::succeeded(result.status)) result.status = nlp::SolveStatus::kInternalError;
     }
-    result.max_constraint_violation = nlp::max_violation(problem, result.x);
+    try {  // evaluations must not throw; if one does, keep Ipopt's status and words
+      result.max_constraint_violation = nlp::max_violation(problem, result.x);
+    } catch (...) {
+      result.max_constraint_violation = nlp::kInfinity;
+    }
     if (Ipopt::IsValid(journal)) result.derivative_test_report = journal->text;
   } catch (const std::exception& e) {
     result.status = nlp::SolveStatus::kInternalError;
