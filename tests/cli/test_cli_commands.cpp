@@ -284,8 +284,17 @@ TEST(CommandFailures, ControllerGuardStopsTheRunWithTimeStateAndCause) {
 TEST(CommandFailures, InterruptedRunLeavesTheOldOutputsAndNoTemporaries) {
   TempDir dir("interrupt");
   TempDir capture("capture");
-  // a long flight (a 200 s plan) so that the signal arrives while the simulation runs
+  // a long flight (a 200 s plan, sampled at 20 kHz: minutes of work on any machine) so that the
+  // signal surely arrives while the simulation runs
   const std::string path = variant(dir, "long.yaml", "horizon: 4.0", "horizon: 200.0");
+  {
+    std::string text = read_file(path);
+    const std::string from = "control_rate: continuous";
+    const auto pos = text.find(from);
+    ASSERT_NE(pos, std::string::npos);
+    text.replace(pos, from.size(), "control_rate: 20000");
+    write_file(path, text);
+  }
   fs::create_directory(dir / "out");
   write_file(dir / "out" / "summary.json", "OLD\n");
   write_file(dir / "out" / "track_fb.csv", "OLD\n");
