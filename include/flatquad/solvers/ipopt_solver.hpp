@@ -216,13 +216,17 @@ class IpoptAdapter : public Ipopt::TNLP {
   }
 
   bool eval_f(Index, const Number* x, bool new_x, Number& obj_value) override {
-    return evaluation([&] { return problem_.objective(x, new_x, &obj_value); });
+    return evaluation([&] {
+      return problem_.objective(x, new_x, &obj_value) && finite("objective", &obj_value, 1);
+    });
   }
-  bool eval_grad_f(Index, const Number* x, bool new_x, Number* grad_f) override {
-    return evaluation([&] { return problem_.gradient(x, new_x, grad_f); });
+  bool eval_grad_f(Index n, const Number* x, bool new_x, Number* grad_f) override {
+    return evaluation(
+        [&] { return problem_.gradient(x, new_x, grad_f) && finite("gradient", grad_f, n); });
   }
-  bool eval_g(Index, const Number* x, bool new_x, Index, Number* g) override {
-    return evaluation([&] { return problem_.constraints(x, new_x, g); });
+  bool eval_g(Index, const Number* x, bool new_x, Index m, Number* g) override {
+    return evaluation(
+        [&] { return problem_.constraints(x, new_x, g) && finite("constraints", g, m); });
   }
   bool eval_jac_g(Index, const Number* x, bool new_x, Index, Index nele_jac, Index* iRow,
                   Index* jCol, Number* values) override {
@@ -235,7 +239,7 @@ class IpoptAdapter : public Ipopt::TNLP {
         }
         return true;
       }
-      return problem_.jacobian(x, new_x, values);
+      return problem_.jacobian(x, new_x, values) && finite("Jacobian", values, nele_jac);
     });
   }
   bool eval_h(Index, const Number* x, bool new_x, Number obj_factor, Index, const Number* lambda,
@@ -249,7 +253,8 @@ class IpoptAdapter : public Ipopt::TNLP {
         }
         return true;
       }
-      return problem_.hessian(x, new_x, obj_factor, lambda, values);
+      return problem_.hessian(x, new_x, obj_factor, lambda, values) &&
+             finite("Hessian", values, nele_hess);
     });
   }
 
@@ -287,6 +292,22 @@ class IpoptAdapter : public Ipopt::TNLP {
   int last_iteration() const { return last_iteration_; }
 
  private:
+  /// A non-finite value handed to Ipopt 3.11 goes on to MUMPS, which crashes on a non-finite
+  /// matrix (SEGV in dmumps_mtransw_ during the least-squares multipliers): such a value is an
+  /// evaluation failure, reported with the callback's name and the entry. O(size) per call.
+  bool finite(const char* what, const Number* v, Index size) {
+    for (Index k = 0; k < size; ++k) {
+      if (!std::isfinite(v[k])) {
+        if (exception_message_.empty()) {
+          exception_message_ = std::string("non-finite value in the ") + what + " (entry " +
+                               std::to_string(k) + ")";
+        }
+        return false;
+      }
+    }
+    return true;
+  }
+
   template <class F>
   bool guard(F&& f) {
     try {
@@ -393,7 +414,7 @@ inline nlp::SolveResult solve_with_ipopt(nlp::Problem& problem, const nlp::Solve
       result.status = nlp::SolveStatus::kMaxTime;
       result.message += "; wall-clock limit of " + std::to_string(options.max_seconds) + " s";
     }
-    if (!adapter->exception_message().empty()) {
+    if (!adapter->exception_message().empty() && !nlp::succeeded(result.status)) {
       result.message += "; a callback failed: " + adapter->exception_message();
     }
     if (Ipopt::IsValid(app->Statistics())) {
