@@ -102,6 +102,37 @@ TEST(Gains, RouthHurwitzAgreesWithEigenvaluesOnRandomPolynomials) {
   EXPECT_LT(stable, 3900);
 }
 
+TEST(Gains, PolesAgreeWithTheEigenvaluesOfTheCompanionMatrix) {
+  // gains_to_poles works on the polynomial (Aberth iteration); Eigen's EigenSolver on the
+  // companion matrix is the independent reference. Random, mostly unstable, polynomials.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-50.0, 700.0);
+  auto sorted_eigenvalues = [](const auto& k) {
+    constexpr int N = int(std::tuple_size<std::decay_t<decltype(k)>>::value);
+    Eigen::EigenSolver<Eigen::Matrix<double, N, N>> es(companion_matrix(k), false);
+    std::array<std::complex<double>, std::size_t(N)> e{};
+    for (int i = 0; i < N; ++i) e[std::size_t(i)] = es.eigenvalues()[i];
+    return e;
+  };
+  for (int trial = 0; trial < 500; ++trial) {
+    const std::array<double, 4> k{u(rng), u(rng), u(rng), u(rng) / 10.0};
+    const auto poles = gains_to_poles(k);
+    const auto eig = sorted_eigenvalues(k);
+    double scale = 1.0;
+    for (const auto& e : eig) scale = std::max(scale, std::abs(e));
+    for (const auto& e : eig) {  // every eigenvalue is one of the poles (order-free)
+      double nearest = 1e300;
+      for (const auto& p : poles) nearest = std::min(nearest, std::abs(p - e));
+      EXPECT_LT(nearest, 1e-6 * scale) << k[0] << " " << k[1] << " " << k[2] << " " << k[3];
+    }
+    for (std::size_t i = 1; i < poles.size(); ++i) {  // sorted by real part
+      EXPECT_LE(poles[i - 1].real(), poles[i].real());
+    }
+  }
+  const auto nan = gains_to_poles(std::array<double, 2>{std::nan(""), 1.0});
+  EXPECT_TRUE(std::isnan(nan[0].real()));
+}
+
 TEST(Gains, NonHurwitzGainsGiveAClearError) {
   FeedbackGains g;
   g.x = {625.0, 500.0, 150.0, -20.0};  // the paper's (54) sign error makes this effectively so
@@ -176,6 +207,16 @@ TEST(Lyapunov, NonHurwitzOrAsymmetricInputIsRejected) {
   Eigen::Matrix2d Q;
   Q << 1.0, 0.5, 0.0, 1.0;
   EXPECT_THROW(solve_lyapunov<2>(companion_matrix(std::array<double, 2>{25.0, 10.0}), Q), Error);
+  // Q not positive definite: Lyapunov's theorem no longer decides stability, so it is rejected
+  Q << 1.0, 0.0, 0.0, -1.0;
+  EXPECT_THROW(solve_lyapunov<2>(companion_matrix(std::array<double, 2>{25.0, 10.0}), Q), Error);
+  // eigenvalues +-1i sum to zero: a singular equation, not Hurwitz
+  H << 0.0, 1.0, -1.0, 0.0;
+  EXPECT_THROW(solve_lyapunov<2>(H, Eigen::Matrix2d::Identity()), Error);
+  // Hurwitz but far from symmetric (non-normal), with a complex pair
+  Eigen::Matrix4d H4;
+  H4 << -1.0, 50.0, 0.0, 0.0, 0.0, -1.0, 50.0, 0.0, 0.0, 0.0, -2.0, 3.0, 0.0, 0.0, -3.0, -2.0;
+  check_lyapunov<4>(H4, Eigen::Matrix4d::Identity());
 }
 
 TEST(RobustTerm, BlocksOfPSolveTheirLyapunovEquations) {

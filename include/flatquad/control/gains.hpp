@@ -13,11 +13,11 @@
 #include <array>
 #include <cmath>
 #include <complex>
+#include <limits>
 #include <sstream>
 #include <string>
 
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 
 #include "flatquad/control/controller_options.hpp"
 #include "flatquad/core/error.hpp"
@@ -34,17 +34,68 @@ Eigen::Matrix<double, int(N), int(N)> companion_matrix(const std::array<double, 
   return H;
 }
 
-/// Roots of s^N + K_N s^(N-1) + ... + K_1 (the closed-loop poles of (K1)).
+/// Roots of s^N + K_N s^(N-1) + ... + K_1 (the closed-loop poles of (K1)), sorted by real part
+/// then imaginary part. Aberth-Ehrlich iteration on the polynomial itself (cubically convergent
+/// for simple roots, linearly for multiple ones: a root of multiplicity m comes out to about
+/// eps^(1/m) relative, as from any eigenvalue solver). Used for messages and checks, not in
+/// control steps; non-finite gains give non-finite poles.
 template <std::size_t N>
 std::array<std::complex<double>, N> gains_to_poles(const std::array<double, N>& gains) {
-  const auto H = companion_matrix(gains);
-  Eigen::EigenSolver<Eigen::Matrix<double, int(N), int(N)>> solver(H, false);
-  std::array<std::complex<double>, N> poles{};
-  for (int i = 0; i < int(N); ++i) poles[static_cast<std::size_t>(i)] = solver.eigenvalues()[i];
-  std::sort(poles.begin(), poles.end(), [](const auto& a, const auto& b) {
+  using C = std::complex<double>;
+  constexpr int n = int(N);
+  // p(s) = sum_k c[k] s^k with c[N] = 1, c[k] = K_(k+1).
+  const auto eval = [&gains](C s, C& dp) {
+    C p = 1.0;
+    dp = 0.0;
+    for (int k = n - 1; k >= 0; --k) {
+      dp = dp * s + p;
+      p = p * s + gains[static_cast<std::size_t>(k)];
+    }
+    return p;
+  };
+  std::array<C, N> z{};
+  for (double k : gains) {
+    if (!std::isfinite(k)) {
+      z.fill(C(std::numeric_limits<double>::quiet_NaN(), 0.0));
+      return z;
+    }
+  }
+  // Cauchy's bound: every root lies in |s| <= 1 + max |K_k|.
+  double radius = 0.0;
+  for (double k : gains) radius = std::max(radius, std::abs(k));
+  radius = std::min(1.0 + radius, 1e300);
+  for (int i = 0; i < n; ++i) {  // off the real axis and not symmetric, so no start is stuck
+    const double angle = 2.0 * 3.14159265358979323846 * (i + 0.25) / n + 0.4;
+    z[static_cast<std::size_t>(i)] = std::polar(0.5 * radius, angle);
+  }
+  for (int iteration = 0; iteration < 500; ++iteration) {
+    double largest_step = 0.0, largest_root = 0.0;
+    for (int i = 0; i < n; ++i) {
+      C& zi = z[static_cast<std::size_t>(i)];
+      C dp;
+      const C p = eval(zi, dp);
+      if (p == 0.0) continue;
+      const C ratio = p / dp;  // Newton step
+      C sum = 0.0;
+      for (int j = 0; j < n; ++j) {
+        if (j != i) sum += 1.0 / (zi - z[static_cast<std::size_t>(j)]);
+      }
+      const C step = ratio / (1.0 - ratio * sum);
+      if (!std::isfinite(step.real()) || !std::isfinite(step.imag())) continue;
+      zi -= step;
+      largest_step = std::max(largest_step, std::abs(step));
+      largest_root = std::max(largest_root, std::abs(zi));
+    }
+    if (largest_step <= 1e-15 * (1.0 + largest_root)) break;
+  }
+  // Real coefficients: roots with a negligible imaginary part are real.
+  for (auto& r : z) {
+    if (std::abs(r.imag()) <= 1e-12 * (1.0 + std::abs(r))) r = C(r.real(), 0.0);
+  }
+  std::sort(z.begin(), z.end(), [](const C& a, const C& b) {
     return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag();
   });
-  return poles;
+  return z;
 }
 
 /// Routh-Hurwitz test of s^N + K_N s^(N-1) + ... + K_1: true when every root has a negative real
