@@ -1,1 +1,22 @@
-# Benchmarks (Google Benchmark).
+# Benchmarks (Google Benchmark, issue 6). Configure with -DFLATQUAD_BUILD_BENCH=ON and a Release build;
+# run a benchmark binary directly for figures (see docs/performance.md). CTest only smoke-runs them.
+find_package(benchmark REQUIRED)
+enable_testing()
+
+# flatquad_add_benchmark(<name> SOURCES ... [LIBS ...])
+# Builds <name> against Google Benchmark's main with warnings on, and registers a CTest smoke run
+# (label `bench`, never `fast`: it proves the binary runs, it measures nothing).
+function(flatquad_add_benchmark name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE flatquad::flatquad ${ARG_LIBS} flatquad_warnings
+    benchmark::benchmark_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+  add_test(NAME ${name}_smoke COMMAND ${name} --benchmark_min_time=0.001)
+  set_tests_properties(${name}_smoke PROPERTIES LABELS bench TIMEOUT 600)
+endfunction()
+
+# One line per benchmark binary.
+if(TARGET flatquad::cvode)
+  flatquad_add_benchmark(bench_control SOURCES bench_control.cpp LIBS flatquad::cvode)
+endif()
