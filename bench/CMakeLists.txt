@@ -13,10 +13,12 @@ function(flatquad_add_benchmark name)
     benchmark::benchmark_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   add_test(NAME ${name}_smoke COMMAND ${name} --benchmark_min_time=0.001)
-  set_tests_properties(${name}_smoke PROPERTIES LABELS bench TIMEOUT 600)
+  # FLATQUAD_BENCH_SMOKE=1 lets a benchmark shorten loops it sizes itself.
+  set_tests_properties(${name}_smoke PROPERTIES LABELS bench TIMEOUT 600
+    ENVIRONMENT FLATQUAD_BENCH_SMOKE=1)
 endfunction()
 
 # One line per benchmark binary.
-if(TARGET flatquad::cvode)
-  flatquad_add_benchmark(bench_control SOURCES bench_control.cpp LIBS flatquad::cvode)
+if(TARGET flatquad::cvode AND TARGET flatquad::ipopt)
+  flatquad_add_benchmark(bench_control SOURCES bench_control.cpp LIBS flatquad::cvode flatquad::ipopt)
 endif()

@@ -11,3 +11,7 @@ if(TARGET flatquad::muparser)
   flatquad_add_test(test_disturbance_expression LABEL fast SOURCES test_disturbance_expression.cpp
     LIBS flatquad::muparser)
 endif()
+# Performance contracts (issue 6): shared-basis jets bit for bit, allocation-free steps.
+flatquad_add_test(test_flat_trajectory_jet LABEL fast SOURCES test_flat_trajectory_jet.cpp)
+flatquad_add_test(test_step_allocations LABEL fast SOURCES test_step_allocations.cpp
+  ${PROJECT_SOURCE_DIR}/tests/baseline/allocation_counter.cpp)

@@ -23,6 +23,7 @@
 #include <string>
 
 #include <Eigen/Core>
+#include <Eigen/LU>  // Matrix2d::determinant() and inverse() in solve_vector_loop
 
 #include "flatquad/control/control_status.hpp"
 #include "flatquad/control/controller_options.hpp"

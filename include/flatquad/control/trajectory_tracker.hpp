@@ -21,33 +21,15 @@
 
 namespace flatquad {
 
-/// The jet of a FlatTrajectory, derivatives 0..max_derivative (<= 6, the rest zero), with the
-/// basis functions evaluated once for the three axes (they share knots and time scaling). The
-/// arithmetic is that of BSpline::evaluate, so the result equals FlatTrajectory::jet bit for bit.
+/// The jet of a FlatTrajectory, derivatives 0..max_derivative (<= 6, the rest zero). A thin
+/// wrapper over FlatTrajectory::jet (one basis evaluation for the three axes), so it equals
+/// FlatTrajectory::jet bit for bit.
 inline ReferenceJet flat_trajectory_jet(const FlatTrajectory& trajectory, double t,
                                         int max_derivative) noexcept {
-  ReferenceJet J = ReferenceJet::Zero();
-  const BSpline& x = trajectory.axis(0);
-  const KnotVector& knots = x.knots();
-  const int r = knots.order();
-  const bool outside = t < x.t0() || t > x.tf();
-  const double tc = std::clamp(t, x.t0(), x.tf());
-  const int computed = std::min(std::min(max_derivative, 6), r - 1);
-  std::array<double, kMaxSplineOrder * kMaxSplineOrder> basis;
-  const int first = basis_derivatives(knots, x.to_tau(tc), computed, basis.data());
-  const double c = x.time_scale();
-  for (int a = 0; a < 3; ++a) {
-    const Eigen::VectorXd& cp = trajectory.control_points(a);
-    double scale = 1.0;
-    for (int k = 0; k <= computed; ++k) {
-      double sum = 0.0;
-      for (int j = 0; j < r; ++j) {
-        sum += basis[static_cast<std::size_t>(k * r + j)] * cp[first + j];
-      }
-      if (k == 0 || !outside) J(a, k) = scale * sum;
-      scale *= c;
-    }
-  }
+  ReferenceJet J;
+  const int m = std::clamp(max_derivative, 0, 6);
+  trajectory.jet(t, m, J.data(), 3);
+  for (int k = m + 1; k <= 6; ++k) J.col(k).setZero();
   return J;
 }
 

@@ -44,16 +44,30 @@ class FlatTrajectory {
   }
 
   /// Dynamic version: out is column-major with leading dimension `ld` (>= 3), column k holds the
-  /// k-th derivative.
-  void jet(double t, int max_derivative, double* out, int ld) const {
-    std::array<double, kMaxSplineOrder> d{};
-    const bool outside = t < t0() || t > tf();
-    const double tc = std::clamp(t, t0(), tf());
-    const int computed = std::min(max_derivative, kMaxSplineOrder - 1);
+  /// k-th derivative. The three axes share knots and time scaling, so the basis functions and
+  /// their derivatives are evaluated once for all of them; each axis then sums exactly as
+  /// BSpline::evaluate does, so the result equals axis(a).evaluate bit for bit.
+  void jet(double t, int max_derivative, double* out, int ld) const noexcept {
+    const BSpline& x = axes_[0];
+    const int r = x.knots().order();
+    const bool outside = t < x.t0() || t > x.tf();
+    const double tc = std::clamp(t, x.t0(), x.tf());
+    const int computed = std::min(max_derivative, r - 1);
+    std::array<double, kMaxSplineOrder * kMaxSplineOrder> basis;  // rows 0..computed written
+    const int first = basis_derivatives(x.knots(), x.to_tau(tc), computed, basis.data());
+    const double c = x.time_scale();
     for (int a = 0; a < 3; ++a) {
-      axes_[static_cast<std::size_t>(a)].evaluate(tc, computed, d.data());
+      const double* cp = axes_[static_cast<std::size_t>(a)].control_points().data() + first;
+      double scale = 1.0;
       for (int k = 0; k <= max_derivative; ++k) {
-        out[k * ld + a] = (k > computed || (outside && k > 0)) ? 0.0 : d[static_cast<std::size_t>(k)];
+        double value = 0.0;
+        if (k <= computed && (k == 0 || !outside)) {
+          double sum = 0.0;
+          for (int j = 0; j < r; ++j) sum += basis[static_cast<std::size_t>(k * r + j)] * cp[j];
+          value = scale * sum;
+        }
+        out[k * ld + a] = value;
+        scale *= c;
       }
     }
   }
