@@ -1,31 +1,39 @@
 # Command-line front end: flatquad-plan, flatquad-track (see docs/cli.md).
 #
-# flatquad_cli_core is a static library with everything the two executables share: the scenario
-# loader and its validation, the CSV and JSON writers and readers, atomic output files and the
-# bridges to the planner and the closed-loop simulation. Tests and fuzzers link it directly.
+# Two static libraries hold what the executables share:
+# - flatquad_cli_io: the scenario loader and its validation, the CSV and JSON writers and readers,
+#   the tracking report and atomic output files. No solver: the fuzzers link only this.
+# - flatquad_cli_core: flatquad_cli_io plus the bridges to the planner (backend_plan.cpp) and to
+#   the closed-loop simulation (backend_track.cpp), one translation unit each so that the
+#   heaviest code compiles in parallel. Tests link one or the other.
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 
-add_library(flatquad_cli_core STATIC
+add_library(flatquad_cli_io STATIC
   atomic_file.cpp
-  backends.cpp
   number_format.cpp
   plan_io.cpp
   scenario_loader.cpp
   track_report.cpp
   yaml_view.cpp)
-target_include_directories(flatquad_cli_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(flatquad_cli_core
-  PUBLIC flatquad::flatquad flatquad::muparser yaml-cpp
-  PRIVATE flatquad_warnings)
-# The planner needs Ipopt and NLopt, the closed loop CVODE, the disturbances muParser.
-foreach(component ipopt nlopt cvode muparser)
+target_include_directories(flatquad_cli_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# The loader parses disturbance expressions (muParser); the report and the scenario types use
+# the closed-loop and CVODE headers.
+foreach(component cvode muparser ipopt nlopt)
   if(NOT TARGET flatquad::${component})
     message(FATAL_ERROR "flatquad CLI: the ${component} component is required "
       "(scripts/install-deps.sh installs it), or configure with -DFLATQUAD_BUILD_CLI=OFF")
   endif()
 endforeach()
-target_link_libraries(flatquad_cli_core PUBLIC flatquad::ipopt flatquad::nlopt flatquad::cvode)
+target_link_libraries(flatquad_cli_io
+  PUBLIC flatquad::flatquad flatquad::muparser flatquad::cvode yaml-cpp
+  PRIVATE flatquad_warnings)
+set_target_properties(flatquad_cli_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_library(flatquad_cli_core STATIC backend_plan.cpp backend_track.cpp)
+target_link_libraries(flatquad_cli_core
+  PUBLIC flatquad_cli_io flatquad::ipopt flatquad::nlopt flatquad::cvode
+  PRIVATE flatquad_warnings)
 set_target_properties(flatquad_cli_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_executable(flatquad-plan plan_main.cpp)

@@ -7,7 +7,7 @@ if(TARGET flatquad-plan AND TARGET flatquad-track)
     FLATQUAD_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 
   flatquad_add_test(test_cli_bad_scenarios LABEL fast SOURCES test_bad_scenarios.cpp
-    LIBS flatquad_cli_core)
+    LIBS flatquad_cli_io)
   target_compile_definitions(test_cli_bad_scenarios PRIVATE ${cli_exes})
   add_dependencies(test_cli_bad_scenarios flatquad-plan flatquad-track)
 
@@ -17,6 +17,6 @@ if(TARGET flatquad-plan AND TARGET flatquad-track)
   target_compile_definitions(test_cli_commands PRIVATE ${cli_exes})
   add_dependencies(test_cli_commands flatquad-plan flatquad-track)
 
-  flatquad_add_test(test_cli_io LABEL fast SOURCES test_cli_io.cpp LIBS flatquad_cli_core)
+  flatquad_add_test(test_cli_io LABEL fast SOURCES test_cli_io.cpp LIBS flatquad_cli_io)
   target_compile_definitions(test_cli_io PRIVATE ${cli_exes})
 endif()

@@ -1,0 +1,25 @@
+// The closed-loop bridge of backends.hpp: one controller tracking a reference on the plant.
+#include "backends.hpp"
+#include "flatquad/control/trajectory_tracker.hpp"
+#include "flatquad/simulation/disturbance_expression.hpp"
+
+namespace flatquad::cli {
+
+SimulationResult run_tracking(const TrackSpec& track, ControllerKind kind,
+                              const VehicleParameters& vehicle, const FlatTrajectory& reference) {
+  PlantOptions plant = track.plant;
+  bool any = false;
+  for (const auto& e : track.disturbance_expressions) any = any || e != "0";
+  if (any) {
+    // A fresh function per run: each owns its parsers, so runs may execute in parallel.
+    const DisturbanceFunction d(track.disturbance_expressions);
+    plant.disturbance = [d](double t) { return d(t); };
+  } else {
+    plant.disturbance = {};
+  }
+  const TrajectoryTracker<FlatTrajectory> tracker(
+      reference, FlatnessController(kind, vehicle, track.controller));
+  return simulate_closed_loop(tracker, plant, track.simulation);
+}
+
+}  // namespace flatquad::cli
