@@ -101,6 +101,9 @@ endif()
 if(FLATQUAD_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+if(FLATQUAD_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 # ---- Install and package config --------------------------------------------------------------
 if(FLATQUAD_INSTALL)

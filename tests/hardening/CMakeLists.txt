@@ -28,6 +28,16 @@ if(TARGET flatquad-plan AND TARGET flatquad-track)
   target_include_directories(test_hardening_determinism PRIVATE ${PROJECT_SOURCE_DIR}/tests/cli)
   add_dependencies(test_hardening_determinism flatquad-plan flatquad-track)
 
+  # The fuzzers' stored inputs, replayed under this build's compiler and sanitizers.
+  flatquad_add_test(test_hardening_fuzz_regressions LABEL fast SOURCES test_fuzz_regressions.cpp
+    LIBS flatquad_cli_io)
+  target_compile_definitions(test_hardening_fuzz_regressions PRIVATE
+    FLATQUAD_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios"
+    FLATQUAD_FUZZ_DIR="${PROJECT_SOURCE_DIR}/fuzz"
+    FLATQUAD_FUZZ_REGRESSION_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz_regressions")
+  target_include_directories(test_hardening_fuzz_regressions PRIVATE
+    ${PROJECT_SOURCE_DIR}/tests/cli ${PROJECT_SOURCE_DIR}/fuzz)
+
   # SIGINT and SIGTERM at many moments of long runs (half a minute): slow.
   flatquad_add_test(test_hardening_interrupts LABEL slow SOURCES test_interrupts.cpp)
   target_compile_definitions(test_hardening_interrupts PRIVATE ${hardening_cli_exes})

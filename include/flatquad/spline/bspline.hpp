@@ -57,7 +57,8 @@ int basis_derivatives(const KnotVector& kv, double tau, int max_derivative, doub
     }
     NDU(j, j) = saved;
   }
-  const auto OUT = [out, order](int k, int j) -> double& { return out[k * order + j]; };
+  // [=]: order is a constant for compile-time orders (clang warns about an explicit capture)
+  const auto OUT = [=](int k, int j) -> double& { return out[k * order + j]; };
   for (int j = 0; j <= p; ++j) OUT(0, j) = NDU(j, p);
 
   const int n = max_derivative < p ? max_derivative : p;
