@@ -20,7 +20,7 @@ ctest --test-dir build/release --output-on-failure -j "$jobs" --timeout 900
 if [[ "${FLATQUAD_SKIP_ASAN:-0}" != "1" ]]; then
   cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DFLATQUAD_SANITIZE=ON \
     -DFLATQUAD_WERROR=ON -DFLATQUAD_BUILD_EXAMPLES=OFF
-  cmake --build build/asan -j "$jobs"
+  cmake --build build/asan -j "$jobs" --target flatquad_fast_tests  # only what -L fast runs
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
     ctest --test-dir build/asan --output-on-failure -j "$jobs" -L fast --timeout 900
 fi

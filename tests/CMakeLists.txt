@@ -9,6 +9,9 @@ function(flatquad_add_test name)
   target_link_libraries(${name} PRIVATE flatquad::flatquad ${ARG_LIBS} flatquad_warnings GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} DISCOVERY_TIMEOUT 60)
+  if(ARG_LABEL STREQUAL "fast")
+    set_property(GLOBAL APPEND PROPERTY FLATQUAD_FAST_TEST_TARGETS ${name})
+  endif()
 endfunction()
 
 # One folder per area, each with its own CMakeLists.txt calling flatquad_add_test().
@@ -17,6 +20,14 @@ foreach(area core planning baseline control cli hardening figures)
     add_subdirectory(${area})
   endif()
 endforeach()
+
+# `cmake --build <dir> --target flatquad_fast_tests` builds just what `ctest -L fast` runs (the
+# sanitizer pass of scripts/test.sh); tests of executables not built are not run.
+get_property(flatquad_fast_test_targets GLOBAL PROPERTY FLATQUAD_FAST_TEST_TARGETS)
+add_custom_target(flatquad_fast_tests DEPENDS ${flatquad_fast_test_targets})
+if(TARGET flatquad-plan AND TARGET flatquad-track)
+  add_dependencies(flatquad_fast_tests flatquad-plan flatquad-track)
+endif()
 
 # The installed package works for a consumer project (find_package(flatquad CONFIG)).
 if(FLATQUAD_INSTALL)
