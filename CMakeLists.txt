@@ -88,6 +88,11 @@ if(FLATQUAD_SANITIZE)
 endif()
 
 # ---- Subprojects ------------------------------------------------------------------------------
+# The planner compiled once for our own executables, tests and benchmarks (src/compiled).
+if(TARGET flatquad::ipopt AND TARGET flatquad::nlopt AND
+   (FLATQUAD_BUILD_CLI OR FLATQUAD_BUILD_TESTS OR FLATQUAD_BUILD_BENCH))
+  add_subdirectory(src/compiled)
+endif()
 if(FLATQUAD_BUILD_CLI)
   add_subdirectory(src/cli)
 endif()

@@ -32,7 +32,7 @@ set_target_properties(flatquad_cli_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(flatquad_cli_core STATIC backend_plan.cpp backend_track.cpp)
 target_link_libraries(flatquad_cli_core
-  PUBLIC flatquad_cli_io flatquad::ipopt flatquad::nlopt flatquad::cvode
+  PUBLIC flatquad_cli_io flatquad_compiled flatquad::ipopt flatquad::nlopt flatquad::cvode
   PRIVATE flatquad_warnings)
 set_target_properties(flatquad_cli_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

@@ -36,6 +36,7 @@
 
 #include <Eigen/Core>
 
+#include "flatquad/core/compilation.hpp"
 #include "flatquad/core/error.hpp"
 #include "flatquad/planning/constraint_set.hpp"
 #include "flatquad/planning/flat_trajectory.hpp"
@@ -317,8 +318,12 @@ inline std::string describe(const ConstraintViolation& v) {
 
 /// Plans `problem` by full-state collocation (see the file comment). `log`, when set, receives
 /// one line per solve.
-inline PlanResult plan_full_collocation(const PlanningProblem& problem,
-                                        const std::function<void(const std::string&)>& log = {}) {
+FLATQUAD_HEAVY_INLINE PlanResult plan_full_collocation(
+    const PlanningProblem& problem, const std::function<void(const std::string&)>& log = {});
+
+#if FLATQUAD_DEFINE_HEAVY
+FLATQUAD_HEAVY_INLINE PlanResult plan_full_collocation(
+    const PlanningProblem& problem, const std::function<void(const std::string&)>& log) {
   using Clock = std::chrono::steady_clock;
   const auto t_start = Clock::now();
   PlanResult result;
@@ -423,5 +428,6 @@ inline PlanResult plan_full_collocation(const PlanningProblem& problem,
   }
   return result;
 }
+#endif  // FLATQUAD_DEFINE_HEAVY
 
 }  // namespace flatquad

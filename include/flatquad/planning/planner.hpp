@@ -22,6 +22,7 @@
 
 #include <Eigen/Core>
 
+#include "flatquad/core/compilation.hpp"
 #include "flatquad/core/error.hpp"
 #include "flatquad/nlp/problem.hpp"
 #include "flatquad/planning/constraint_set.hpp"
@@ -350,7 +351,11 @@ inline StartOutcome run_start(const PlanningProblem& problem,
 }  // namespace detail
 
 /// Plans `problem` (docs/planner.md). See PlanResult for what comes back.
-inline PlanResult plan(const PlanningProblem& problem, const PlannerOptions& options = {}) {
+FLATQUAD_HEAVY_INLINE PlanResult plan(const PlanningProblem& problem,
+                                      const PlannerOptions& options = {});
+
+#if FLATQUAD_DEFINE_HEAVY
+FLATQUAD_HEAVY_INLINE PlanResult plan(const PlanningProblem& problem, const PlannerOptions& options) {
   PlanResult result;
   const auto t_start = std::chrono::steady_clock::now();
   result.method = problem.method == PlanningMethod::kFlat ? "flat" : "full_collocation";
@@ -485,5 +490,6 @@ inline PlanResult plan(const PlanningProblem& problem, const PlannerOptions& opt
   }
   return result;
 }
+#endif  // FLATQUAD_DEFINE_HEAVY
 
 }  // namespace flatquad
