@@ -8,7 +8,8 @@
 //    controller sees X + n, the plant evolves cleanly.
 //  * Continuous mode (control_rate = 0, as the paper): the controller runs inside the right-hand
 //    side. Sampled mode (control_rate > 0, as an autopilot): zero-order hold, the controller runs
-//    at t0 + k / control_rate and CVODE is reinitialized at every sample. CVODE is also
+//    at t0 + k / control_rate and the integrator restarts at every sample (an explicit
+//    Dormand-Prince 5(4) pair by default, SimulationOptions::sampled_integrator). CVODE is also
 //    reinitialized wherever the held noise changes, so it never steps across a discontinuity.
 //    Likewise at the reference's end tf when the run goes beyond it: the reference is held there
 //    with zero derivatives, so its jet jumps (z'' and z''' are free at a level-attitude goal, the
@@ -41,6 +42,7 @@
 #include "flatquad/flatness/flatness_map.hpp"
 #include "flatquad/model/quadrotor_model.hpp"
 #include "flatquad/simulation/cvode_integrator.hpp"
+#include "flatquad/simulation/loop_integrator.hpp"
 #include "flatquad/simulation/plant_options.hpp"
 
 namespace flatquad {
@@ -275,7 +277,8 @@ SimulationResult simulate_closed_loop(const TrajectoryTracker<Reference>& tracke
     return 0;
   };
 
-  CvodeIntegrator integrator(13, rhs, sim.integrator);
+  LoopIntegrator integrator(sampled && sim.sampled_integrator == SampledIntegrator::kDormandPrince,
+                            13, rhs, sim.integrator);
   Eigen::Matrix<double, 13, 1> y;
   y << X0, 0.0, 0.0, 0.0;
 

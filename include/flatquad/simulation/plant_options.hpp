@@ -34,6 +34,12 @@ struct PlantOptions {
   State initial_offset = State::Zero();
 };
 
+/// The ODE solver of the sampled loop (control_rate > 0); the continuous loop always uses CVODE.
+enum class SampledIntegrator {
+  kDormandPrince,  ///< explicit RK 5(4) (dormand_prince_integrator.hpp): restarts for free
+  kCvode,          ///< CVODE BDF, reinitialized at every sample
+};
+
 struct SimulationOptions {
   IntegratorOptions integrator;  ///< defaults rtol 1e-8, atol 1e-10
   double output_rate = 100.0;    ///< samples per second in the output [Hz]
@@ -41,6 +47,9 @@ struct SimulationOptions {
   double duration = 0.0;         ///< 0: the reference trajectory's duration [s]
   /// The run stops as diverged when the 3-D position error exceeds this [m]; 0 disables.
   double divergence_limit = 100.0;
+  /// Sampled loop only: between samples the plant under the held input is not stiff, and the
+  /// input jumps at every sample, where a one-step method loses nothing (docs/performance.md).
+  SampledIntegrator sampled_integrator = SampledIntegrator::kDormandPrince;
 };
 
 }  // namespace flatquad
