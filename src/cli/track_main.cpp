@@ -13,6 +13,8 @@
 #include <iostream>
 #include <sstream>
 
+#include "flatquad/solvers/blas_threads.hpp"
+
 #include "atomic_file.hpp"
 #include "backends.hpp"
 #include "cli_common.hpp"
@@ -265,6 +267,9 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // One BLAS thread before any solver call: faster on small or loaded machines, and the same
+  // iteration counts on every run (solvers/blas_threads.hpp, docs/performance.md).
+  flatquad::set_blas_threads(1);
   cli::install_signal_cleanup();
   try {
     return run(argc, argv);
