@@ -354,7 +354,7 @@ void BM_ClosedLoop(benchmark::State& state) {
   SimulationResult r;
   for (auto _ : state) {
     r = simulate_closed_loop(tracker, s.plant, sim);
-    benchmark::DoNotOptimize(r.metrics.rms_error_3d);
+    benchmark::ClobberMemory();
   }
   const double simulated = r.end_time - s.reference.t0();
   state.counters["sim_s_per_wall_s"] =
