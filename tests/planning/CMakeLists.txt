@@ -5,4 +5,6 @@ if(TARGET flatquad::ipopt)
   flatquad_add_test(test_planner LABEL fast SOURCES test_planner.cpp LIBS flatquad_compiled)
   flatquad_add_test(test_planner_costs LABEL slow SOURCES test_planner_costs.cpp
     LIBS flatquad_compiled)
+  flatquad_add_test(test_planner_performance LABEL fast SOURCES test_planner_performance.cpp
+    LIBS flatquad_compiled)
 endif()

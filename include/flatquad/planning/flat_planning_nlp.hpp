@@ -18,7 +18,9 @@
 // at construction. The minimum-derivative cost is the exact quadratic form (P4).
 //
 // Callbacks never allocate and never throw; the jets at all instants and all term derivatives
-// are cached per x (new_x). Not thread-safe: one instance per thread.
+// are cached per x (new_x). The Hessian's structure is built on first use (hessian_sparsity(),
+// which Ipopt asks for before any callback), so first-order solvers (NLopt) never pay for it.
+// Not thread-safe: one instance per thread.
 #pragma once
 
 #include <algorithm>
@@ -233,7 +235,11 @@ class FlatPlanningNlp final : public nlp::Problem {
   }
 
   const nlp::Sparsity& jacobian_sparsity() const override { return jacobian_; }
-  const nlp::Sparsity& hessian_sparsity() const override { return hessian_; }
+  /// Built on first use: first-order solvers (NLopt) never pay for the Hessian's structure.
+  const nlp::Sparsity& hessian_sparsity() const override {
+    build_hessian_structure();
+    return hessian_;
+  }
 
   bool objective(const double* x, bool new_x, double* f) override {
     if (!update(x, new_x, false)) return false;
@@ -282,6 +288,7 @@ class FlatPlanningNlp final : public nlp::Problem {
   bool hessian(const double* x, bool new_x, double sigma, const double* lambda,
                double* values) override {
     if (!update(x, new_x, true)) return false;
+    build_hessian_structure();
     const int nnz = hessian_.nonzeros();
     for (int k = 0; k < nnz; ++k) values[k] = 0.0;
     const double T = duration_of(x);
@@ -298,11 +305,11 @@ class FlatPlanningNlp final : public nlp::Problem {
           values[horizon_diagonal_position_] += sigma * s2 * quadratic_value_;
         }
       } else if (problem_.cost.kind == CostKind::kMinEffort) {
-        for (const Term& t : effort_) add_hessian(t, sigma, values);
+        for (std::size_t e = 0; e < effort_.size(); ++e) add_hessian(effort_[e], e, sigma, values);
       }
     }
     for (std::size_t i = 0; i < rows_.size(); ++i) {
-      if (lambda[i] != 0.0) add_hessian(rows_[i], lambda[i], values);
+      if (lambda[i] != 0.0) add_hessian(rows_[i], effort_.size() + i, lambda[i], values);
     }
     for (int k = 0; k < nnz; ++k) {
       if (!std::isfinite(values[k])) return false;
@@ -361,7 +368,6 @@ class FlatPlanningNlp final : public nlp::Problem {
     bool uses_horizon = false;           ///< T is one of the Dual2 variables
     int var_begin = 0, var_count = 0;    ///< local variables (sorted y indices), into term_vars_
     int coef_begin = 0;                  ///< C (var_count x entries), into term_coefs_
-    int pair_begin = 0, pair_count = 0;  ///< lower-triangle pairs, into pairs_ / pair_positions_
     int deriv_begin = 0;                 ///< into derivs_: gradient (nv) then Hessian
     int nv = 0;                          ///< Dual2 variables: entries (+ 1 for T)
     double value = 0.0;                  ///< cached value
@@ -482,27 +488,48 @@ class FlatPlanningNlp final : public nlp::Problem {
     instant_index_.emplace(tau, index);
     std::array<double, kOrders * kMaxSplineOrder> b{};
     const int first = basis_derivatives(knots_, tau, kOrders - 1, b.data());
+    // dense scratch indexed by variable (construction only): the same sums, in the same order,
+    // as a map keyed by variable, without a node allocation per entry
+    if (support_scratch_.size() != static_cast<std::size_t>(n_)) {
+      support_scratch_.assign(static_cast<std::size_t>(n_), {});
+      support_touched_.assign(static_cast<std::size_t>(n_), 0);
+    }
+    std::vector<int>& used = support_used_;
     for (int a = 0; a < 3; ++a) {
       // support: union of the dependencies of the r control points in the span
-      std::map<int, std::array<double, kOrders>> coef;
+      used.clear();
       AxisSupport s;
       for (int j = 0; j < r_; ++j) {
         const Dependency& d = dependency_[static_cast<std::size_t>(a * nc_ + first + j)];
+        for (std::size_t q = 0; q < d.vars.size(); ++q) {
+          const auto v = static_cast<std::size_t>(d.vars[q]);
+          if (!support_touched_[v]) {
+            support_touched_[v] = 1;
+            support_scratch_[v] = {};
+            used.push_back(d.vars[q]);
+          }
+        }
         for (int k = 0; k < kOrders; ++k) {
           const double bk = b[static_cast<std::size_t>(k * r_ + j)];
           s.offset[static_cast<std::size_t>(k)] += bk * d.offset;
           for (std::size_t q = 0; q < d.vars.size(); ++q) {
-            coef[d.vars[q]][static_cast<std::size_t>(k)] += bk * d.coefs[q];
+            support_scratch_[static_cast<std::size_t>(d.vars[q])][static_cast<std::size_t>(k)] +=
+                bk * d.coefs[q];
           }
         }
       }
+      std::sort(used.begin(), used.end());
       s.var_begin = static_cast<int>(support_vars_.size());
-      s.var_count = static_cast<int>(coef.size());
+      s.var_count = static_cast<int>(used.size());
       s.coef_begin = static_cast<int>(support_coefs_.size());
-      for (const auto& [v, c] : coef) support_vars_.push_back(v);
+      for (int v : used) support_vars_.push_back(v);
       for (int k = 0; k < kOrders; ++k) {
-        for (const auto& [v, c] : coef) support_coefs_.push_back(c[static_cast<std::size_t>(k)]);
+        for (int v : used) {
+          support_coefs_.push_back(
+              support_scratch_[static_cast<std::size_t>(v)][static_cast<std::size_t>(k)]);
+        }
       }
+      for (int v : used) support_touched_[static_cast<std::size_t>(v)] = 0;
       supports_.push_back(s);
     }
     return index;
@@ -605,7 +632,7 @@ class FlatPlanningNlp final : public nlp::Problem {
     }
   }
 
-  int hessian_position(int row, int col) {
+  int hessian_position(int row, int col) const {
     if (row < col) std::swap(row, col);
     // a dense lower-triangle index for the usual small n, a hash map beyond
     constexpr int kDenseIndexLimit = 2048;
@@ -675,12 +702,18 @@ class FlatPlanningNlp final : public nlp::Problem {
     vars = kept;
     const int L = static_cast<int>(vars.size());
     t.var_count = L;
-    const double* C = term_coefs_.data() + t.coef_begin;
     t.nv = K + (t.uses_horizon ? 1 : 0);
     t.deriv_begin = *deriv_size;
     *deriv_size += t.nv + t.nv * (t.nv + 1) / 2;
-    // structural Hessian pairs (v >= w)
-    t.pair_begin = static_cast<int>(pairs_.size());
+    max_local_ = std::max(max_local_, L * K);
+  }
+
+  // Structural Hessian pairs (v >= w) of a term, in the order of its local variables.
+  void register_hessian_pairs(const Term& t) const {
+    const int K = t.entries.count, L = t.var_count;
+    const int* vars = term_vars_.data() + t.var_begin;
+    const double* C = term_coefs_.data() + t.coef_begin;
+    const int pair_begin = static_cast<int>(pairs_.size());
     if (!t.entries.linear) {
       // axes through which each local variable enters; a separable function couples two
       // variables only through a common axis
@@ -703,8 +736,7 @@ class FlatPlanningNlp final : public nlp::Problem {
           const bool nonzero = t.entries.separable ? (mask[v] & mask[w]) != 0u : true;
           if (nonzero) {
             pairs_.push_back({v, w});
-            pair_positions_.push_back(hessian_position(vars[static_cast<std::size_t>(v)],
-                                                       vars[static_cast<std::size_t>(w)]));
+            pair_positions_.push_back(hessian_position(vars[v], vars[w]));
           }
         }
       }
@@ -712,17 +744,19 @@ class FlatPlanningNlp final : public nlp::Problem {
     if (t.uses_horizon) {
       for (int v = 0; v < L; ++v) {
         pairs_.push_back({-1, v});
-        pair_positions_.push_back(hessian_position(n_ - 1, vars[static_cast<std::size_t>(v)]));
+        pair_positions_.push_back(hessian_position(n_ - 1, vars[v]));
       }
       pairs_.push_back({-1, -1});
       pair_positions_.push_back(hessian_position(n_ - 1, n_ - 1));
     }
-    t.pair_count = static_cast<int>(pairs_.size()) - t.pair_begin;
-    max_local_ = std::max(max_local_, L * K);
+    pair_range_.push_back({pair_begin, static_cast<int>(pairs_.size()) - pair_begin});
   }
 
-  void build_sparsity() {
-    int deriv_size = 0;
+  // The Hessian's structure, on first use (hessian_sparsity(), hessian()): the cost's pairs,
+  // then every effort term's and row's, in that order. Const because hessian_sparsity() is;
+  // only mutable members change, once.
+  void build_hessian_structure() const {
+    if (hessian_built_) return;
     if (problem_.cost.kind == CostKind::kMinDerivative) {
       for (QuadraticEntry& q : quadratic_) q.position = hessian_position(q.v, q.w);
       if (free_horizon_) {
@@ -731,6 +765,17 @@ class FlatPlanningNlp final : public nlp::Problem {
         horizon_diagonal_position_ = hessian_position(n_ - 1, n_ - 1);
       }
     }
+    pair_range_.reserve(effort_.size() + rows_.size());
+    for (const Term& t : effort_) register_hessian_pairs(t);
+    for (const Term& t : rows_) register_hessian_pairs(t);
+    hessian_index_.clear();
+    hessian_dense_index_.clear();
+    hessian_dense_index_.shrink_to_fit();
+    hessian_built_ = true;
+  }
+
+  void build_sparsity() {
+    int deriv_size = 0;
     for (Term& t : effort_) register_term(t, &deriv_size);
     for (std::size_t i = 0; i < rows_.size(); ++i) {
       Term& t = rows_[i];
@@ -748,9 +793,9 @@ class FlatPlanningNlp final : public nlp::Problem {
     jets_.assign(supports_.size() * kOrders, 0.0);
     qy_.assign(static_cast<std::size_t>(n_free_), 0.0);
     scratch_.assign(static_cast<std::size_t>(std::max(1, max_local_)), 0.0);
-    hessian_index_.clear();
-    hessian_dense_index_.clear();
-    hessian_dense_index_.shrink_to_fit();
+    support_scratch_ = {};
+    support_touched_ = {};
+    support_used_ = {};
   }
 
   // ---- evaluation ---------------------------------------------------------------------------
@@ -950,7 +995,7 @@ class FlatPlanningNlp final : public nlp::Problem {
     if (t.uses_horizon) g[n_ - 1] += grad[K];
   }
 
-  void add_hessian(const Term& t, double weight, double* values) {
+  void add_hessian(const Term& t, std::size_t term, double weight, double* values) {
     const double* h = derivs_.data() + t.deriv_begin + t.nv;
     const auto H = [h](int i, int j) {
       return h[i >= j ? i * (i + 1) / 2 + j : j * (j + 1) / 2 + i];
@@ -968,10 +1013,11 @@ class FlatPlanningNlp final : public nlp::Problem {
         }
       }
     }
-    const std::pair<int, int>* pairs = pairs_.data() + t.pair_begin;
-    const int* positions = pair_positions_.data() + t.pair_begin;
+    const auto [pair_begin, pair_count] = pair_range_[term];
+    const std::pair<int, int>* pairs = pairs_.data() + pair_begin;
+    const int* positions = pair_positions_.data() + pair_begin;
     const int iT = K;
-    for (int p = 0; p < t.pair_count; ++p) {
+    for (int p = 0; p < pair_count; ++p) {
       const int v = pairs[p].first, w = pairs[p].second;
       double s = 0.0;
       if (v >= 0) {
@@ -1002,6 +1048,9 @@ class FlatPlanningNlp final : public nlp::Problem {
 
   std::map<double, int> instant_index_;
   std::vector<AxisSupport> supports_;  ///< instant * 3 + axis
+  std::vector<std::array<double, kOrders>> support_scratch_;  ///< construction only
+  std::vector<char> support_touched_;                         ///< construction only
+  std::vector<int> support_used_;                             ///< construction only
   std::vector<int> support_vars_;
   std::vector<double> support_coefs_;
 
@@ -1011,19 +1060,23 @@ class FlatPlanningNlp final : public nlp::Problem {
   std::vector<Term> effort_;
   std::vector<int> term_vars_;
   std::vector<double> term_coefs_;
-  std::vector<std::pair<int, int>> pairs_;  ///< (v, w) local; -1 stands for T
-  std::vector<int> pair_positions_;
+  mutable std::vector<std::pair<int, int>> pairs_;  ///< (v, w) local; -1 stands for T
+  mutable std::vector<int> pair_positions_;
   int max_local_ = 0;
 
-  std::vector<QuadraticEntry> quadratic_;  ///< lower triangle of G^T Q G
+  mutable std::vector<QuadraticEntry> quadratic_;  ///< lower triangle of G^T Q G (positions lazy)
   std::vector<double> qb_;                 ///< G^T Q g0
   double qc_ = 0.0;                        ///< g0^T Q g0
-  std::vector<int> horizon_cross_positions_;
-  int horizon_diagonal_position_ = 0;
+  mutable std::vector<int> horizon_cross_positions_;
+  mutable int horizon_diagonal_position_ = 0;
 
-  nlp::Sparsity jacobian_, hessian_;
-  std::unordered_map<std::int64_t, int> hessian_index_;  ///< construction only
-  std::vector<int> hessian_dense_index_;                 ///< construction only
+  nlp::Sparsity jacobian_;
+  // The Hessian's structure, built on first use by build_hessian_structure() (const).
+  mutable nlp::Sparsity hessian_;
+  mutable bool hessian_built_ = false;
+  mutable std::unordered_map<std::int64_t, int> hessian_index_;  ///< while building only
+  mutable std::vector<int> hessian_dense_index_;                 ///< while building only
+  mutable std::vector<std::pair<int, int>> pair_range_;  ///< per effort term, then row
 
   Eigen::VectorXd x0_;
 

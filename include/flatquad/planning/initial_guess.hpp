@@ -209,8 +209,9 @@ inline std::vector<DetourCandidate> detour_candidates(const PlanningProblem& pro
 inline std::vector<std::vector<Eigen::Vector3d>> detour_waypoint_sets(
     const PlanningProblem& problem, int count) {
   std::vector<std::vector<Eigen::Vector3d>> out;
+  if (count <= 0) return out;  // no multi-start: skip the candidates' obstacle crossings
   const std::vector<DetourCandidate> c = detour_candidates(problem);
-  if (c.empty() || count <= 0) return out;
+  if (c.empty()) return out;
   const int k = static_cast<int>(std::min<std::size_t>(c.size(), 16));
   const unsigned long combinations = 1ul << k;
   std::vector<unsigned long> order;

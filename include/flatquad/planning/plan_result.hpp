@@ -56,6 +56,14 @@ inline const char* to_string(PlanStatus s) {
   return "unknown";
 }
 
+/// One inequality row of the final NLP of a flat plan: a constraint family (index into
+/// constraint_families() of the planned problem) imposed at a time. A replan passes them back
+/// (PlannerOptions::initial_rows) so its first solve already has the rows refinement found.
+struct PlanRowSite {
+  int family = 0;
+  double time = 0.0;  ///< [s]
+};
+
 struct PlanResult {
   PlanStatus status = PlanStatus::kInvalidProblem;
   std::string message;        ///< one line a user can act on
@@ -70,6 +78,7 @@ struct PlanResult {
   int num_variables = 0;
   int num_constraints = 0;
   std::vector<double> collocation_times;  ///< final collocation points [s]
+  std::vector<PlanRowSite> row_sites;     ///< method "flat": the final NLP's inequality rows
   VerificationReport verification;
 
   /// The optimized flat outputs (method "flat"). Valid when has_trajectory.

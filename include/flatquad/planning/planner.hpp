@@ -71,6 +71,12 @@ struct PlannerOptions {
   /// horizon is free, replace the first start's guess. Used when its spline (N, r, s) equals the
   /// problem's, ignored otherwise.
   std::optional<FlatTrajectory> initial_trajectory;
+  /// With initial_trajectory: the rows of the previous plan's final NLP (its
+  /// PlanResult::row_sites, collocation and refinement rows). The first solve imposes them too,
+  /// so a replan in a world that has not changed much is verified by its first solve instead of
+  /// refining again. Rows whose family index or time does not fit the problem are ignored.
+  /// Changes how fast, never what is verified.
+  std::vector<PlanRowSite> initial_rows;
   /// Called with one line per solve when set (progress, diagnostics).
   std::function<void(const std::string&)> log;
 };
@@ -258,6 +264,18 @@ inline StartOutcome run_start(const PlanningProblem& problem,
   }
   const FlatTrajectory guess(knots, alpha0, problem.t0, problem.t0 + T0);
   std::vector<ConstraintSite> sites = initial_sites(problem, families, taus, guess, options);
+  if (initial != nullptr) {
+    // the previous plan's rows (replanning), at the same normalized times
+    const double T_previous = initial->duration();
+    for (const PlanRowSite& row : options.initial_rows) {
+      const double tau = 2.0 * (row.time - initial->t0()) / T_previous - 1.0;
+      if (row.family >= 0 && static_cast<std::size_t>(row.family) < families.size() &&
+          !families[static_cast<std::size_t>(row.family)].on_control_points &&
+          std::isfinite(tau) && tau >= -1.0 && tau <= 1.0) {
+        sites.push_back({row.family, tau});
+      }
+    }
+  }
   out.nlp = std::make_unique<FlatPlanningNlp>(problem, sites, options.nlp);
   out.nlp->set_initial_point(out.nlp->pack(alpha0, T0));
   out.setup_seconds += seconds_since(t_setup);
@@ -443,6 +461,9 @@ FLATQUAD_HEAVY_INLINE PlanResult plan(const PlanningProblem& problem, const Plan
       for (double tau : all_tau) {
         result.collocation_times.push_back(problem.t0 + 0.5 * (tau + 1.0) * result.horizon);
       }
+    }
+    for (const ConstraintSite& s : b.nlp->sites()) {
+      result.row_sites.push_back({s.family, problem.t0 + 0.5 * (s.tau + 1.0) * result.horizon});
     }
     if (b.solve.x.size() == b.nlp->num_variables())
       result.trajectory = b.nlp->trajectory(b.solve.x);

@@ -210,10 +210,15 @@ inline void pow_abs_with_derivatives(double a, double p, double* f0, double* f1,
   *f0 = xm2 * x * x;
 }
 
+// |a|^p alone, bit for bit the f0 of pow_abs_with_derivatives (the dense check and the NLP's
+// value passes need no derivatives).
 inline double fast_pow_abs(double a, double p) {
-  double f0, f1, f2;
-  pow_abs_with_derivatives(a, p, &f0, &f1, &f2);
-  return f0;
+  const double x = std::abs(a);
+  if (x == 0.0) return 0.0;
+  const double xm2 = p == std::floor(p) && p >= 2.0 && p <= 64.0
+                         ? integer_power(x, static_cast<int>(p) - 2)
+                         : std::pow(x, p - 2.0);
+  return xm2 * x * x;
 }
 template <int N>
 autodiff::Dual2<N> fast_pow_abs(const autodiff::Dual2<N>& a, double p) {

@@ -77,8 +77,14 @@ class PiecewisePolynomialJet {
   /// Jet at normalized time tau (clamped to [-1, 1]), column k = d^k/dt^k for k = 0..max_order
   /// (at most 4; higher columns are zero).
   FlatJet jet_at_tau(double tau, int max_order = 4) const {
-    tau = std::clamp(tau, -1.0, 1.0);
     max_order = std::clamp(max_order, 0, 4);
+    return jet_at_tau(tau, {max_order, max_order, max_order});
+  }
+
+  /// The same with a highest order per axis (x, y, z): entries up to an axis's order are bit for
+  /// bit those of jet_at_tau(tau, k) for any k >= it; higher ones are zero.
+  FlatJet jet_at_tau(double tau, const std::array<int, 3>& axis_order) const {
+    tau = std::clamp(tau, -1.0, 1.0);
     std::size_t i = static_cast<std::size_t>(std::upper_bound(breaks_.begin(), breaks_.end(), tau) -
                                              breaks_.begin());
     i = std::clamp<std::size_t>(i == 0 ? 0 : i - 1, 0, pieces_.size() - 1);
@@ -87,6 +93,7 @@ class PiecewisePolynomialJet {
     const double scale = (2.0 / duration_) / p.half;  // d/dt = scale d/du
     FlatJet J = FlatJet::Zero();
     for (int a = 0; a < 3; ++a) {
+      const int max_order = std::clamp(axis_order[static_cast<std::size_t>(a)], 0, 4);
       // Horner with derivatives: d[k] = k-th derivative / k!
       std::array<double, 5> d{};
       const auto& c = p.c[static_cast<std::size_t>(a)];
@@ -119,6 +126,55 @@ class PiecewisePolynomialJet {
 };
 
 namespace detail {
+
+// |a|^p for the dense check, bit for bit detail::fast_pow_abs(a, p) (point_functions.hpp) with
+// the integer test done once per obstacle: n = p - 2 when p is an integer in [2, 64], else -1.
+// The paper's exponents 2 and 10 take the explicit squarings the general loop performs.
+inline double dense_pow_abs(double a, double p, int n) {
+  const double x = std::abs(a);
+  if (x == 0.0) return 0.0;
+  double xm2;
+  switch (n) {
+    case -1:
+      xm2 = std::pow(x, p - 2.0);
+      break;
+    case 0:
+      xm2 = 1.0;
+      break;
+    case 8: {
+      const double x2 = x * x, x4 = x2 * x2;
+      xm2 = x4 * x4;
+      break;
+    }
+    default:
+      xm2 = integer_power(x, n);
+  }
+  return xm2 * x * x;
+}
+
+// An obstacle family's value on the dense grid: evaluate_point_function() of kObstacle, bit for
+// bit, without its per-call dispatch and exponent tests.
+struct DenseObstacle {
+  ConstraintSurface s;
+  std::array<int, 3> n{};
+  bool logarithmic = false;
+
+  explicit DenseObstacle(const PointFunction& f) : s(f.surface), logarithmic(f.logarithmic) {
+    for (int i = 0; i < 3; ++i) {
+      const double p = s.exponents[i];
+      n[static_cast<std::size_t>(i)] =
+          p == std::floor(p) && p >= 2.0 && p <= 64.0 ? static_cast<int>(p) - 2 : -1;
+    }
+  }
+  double value(const FlatJet& J) const {
+    const double h =
+        dense_pow_abs((J(0, 0) - s.center[0]) / s.semi_axes[0], s.exponents[0], n[0]) +
+        dense_pow_abs((J(1, 0) - s.center[1]) / s.semi_axes[1], s.exponents[1], n[1]) +
+        dense_pow_abs((J(2, 0) - s.center[2]) / s.semi_axes[2], s.exponents[2], n[2]) - s.level;
+    if (!logarithmic) return h;
+    return std::log(h + s.level) - std::log(s.level);
+  }
+};
 
 // v + mu k v^(e-1) = u for v in [0, u] (mu, k > 0, e >= 2): Newton from the right, where the
 // left side is increasing and convex, so the iterates decrease monotonically to the root.
@@ -340,18 +396,34 @@ inline DenseCheck check_dense_grid(const PlanningProblem& problem,
   std::vector<double> violation(nf * ng, 0.0);
   std::vector<Eigen::Vector3d> position(ng);
   bool evaluation_failed = false;
-  int max_order = 0;
+  // the highest order each axis needs, and the obstacles' fast evaluators
+  std::array<int, 3> axis_order{0, 0, 0};
   std::vector<EntryList> entries;
-  for (const ConstraintFamily& fam : families) {
-    max_order = std::max(max_order, max_order_of(fam.function));
+  std::vector<detail::DenseObstacle> obstacles;
+  std::vector<int> obstacle_of(nf, -1);
+  for (std::size_t f = 0; f < nf; ++f) {
+    const ConstraintFamily& fam = families[f];
     entries.push_back(entries_of(fam.function));
+    const EntryList& list = entries.back();
+    for (int i = 0; i < list.count; ++i) {
+      const JetEntry& e = list.entries[static_cast<std::size_t>(i)];
+      int& k = axis_order[static_cast<std::size_t>(e.axis)];
+      k = std::max(k, e.order);
+    }
+    if (fam.function.kind == PointFunctionKind::kObstacle) {
+      obstacle_of[f] = static_cast<int>(obstacles.size());
+      obstacles.emplace_back(fam.function);
+    }
   }
   for (std::size_t g = 0; g < ng; ++g) {
-    const FlatJet J = poly.jet_at_tau(grid[g], max_order);
+    const FlatJet J = poly.jet_at_tau(grid[g], axis_order);
     position[g] = J.col(0);
     for (std::size_t f = 0; f < nf; ++f) {
       const ConstraintFamily& fam = families[f];
-      double value = evaluate_point_function_on_jet(fam.function, entries[f], J, problem.vehicle);
+      double value =
+          obstacle_of[f] >= 0
+              ? obstacles[static_cast<std::size_t>(obstacle_of[f])].value(J)
+              : evaluate_point_function_on_jet(fam.function, entries[f], J, problem.vehicle);
       double lower = fam.lower, upper = fam.upper;
       if (fam.squared) value = std::sqrt(std::max(0.0, value)), upper = std::sqrt(upper);
       double v = std::max(lower - value, value - upper);

@@ -1,0 +1,188 @@
+// Tests for the planner's performance paths (issue 6): what is made faster still computes the
+// same thing. Speed itself is measured by bench/bench_planner.cpp only.
+#include <array>
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "flatquad/planning/initial_guess.hpp"
+#include "flatquad/planning/planner.hpp"
+#include "flatquad/planning/verification.hpp"
+#include "flatquad/planning/point_functions.hpp"
+#include "flatquad/solvers/blas_threads.hpp"
+#include "paper_scenarios.hpp"
+#include "planning_test_helpers.hpp"
+
+namespace {
+
+using namespace flatquad;
+namespace fqt = flatquad::testing;
+
+// The value-only power is bit for bit the value of the derivative form, and |a|^p.
+TEST(FastPowAbs, EqualsTheDerivativeFormBitForBitAndStdPow) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> a_dist(-3.0, 3.0);
+  for (double p : {2.0, 3.0, 4.0, 10.0, 2.5, 7.3, 64.0}) {
+    for (int k = 0; k < 2000; ++k) {
+      const double a = k == 0 ? 0.0 : a_dist(rng);
+      double f0, f1, f2;
+      detail::pow_abs_with_derivatives(a, p, &f0, &f1, &f2);
+      const double fast = detail::fast_pow_abs(a, p);
+      EXPECT_EQ(fast, f0) << "a = " << a << ", p = " << p;
+      EXPECT_NEAR(fast, std::pow(std::abs(a), p), 1e-13 * std::max(1.0, std::pow(std::abs(a), p)))
+          << "a = " << a << ", p = " << p;
+    }
+  }
+}
+
+// Per-axis jet orders give bit for bit the entries of the full jet.
+TEST(DenseCheck, PerAxisJetOrdersMatchTheFullJet) {
+  const PlanResult r = plan(fqt::paper_simulation_1());
+  ASSERT_TRUE(r.has_trajectory) << r.message;
+  const PiecewisePolynomialJet poly(r.trajectory);
+  for (int k = 0; k <= 200; ++k) {
+    const double tau = -1.0 + 2.0 * k / 200.0;
+    const FlatJet full = poly.jet_at_tau(tau, 4);
+    const FlatJet part = poly.jet_at_tau(tau, std::array<int, 3>{0, 3, 2});
+    for (int a = 0; a < 3; ++a) {
+      const int top = a == 0 ? 0 : (a == 1 ? 3 : 2);
+      for (int o = 0; o <= 4; ++o) {
+        if (o <= top) {
+          EXPECT_EQ(part(a, o), full(a, o)) << "tau = " << tau << ", axis " << a << ", order " << o;
+        } else {
+          EXPECT_EQ(part(a, o), 0.0);
+        }
+      }
+    }
+  }
+}
+
+// The dense check's per-family worst values against an independent evaluation: the B-spline's
+// own jets (FlatTrajectory::jet) and the obstacle functions of obstacle.hpp (std::pow), both
+// obstacle forms, on a problem with every bound.
+TEST(DenseCheck, WorstValuesMatchAnIndependentEvaluation) {
+  for (unsigned seed : {3u, 11u}) {
+    PlanningProblem p = fqt::random_planning_problem(seed);
+    p.obstacles = fqt::paper_obstacles();
+    for (Superellipsoid& o : p.obstacles) o.exponents[2] = seed == 3u ? 10.0 : 3.5;
+    p.start.position = Eigen::Vector3d(0.0, 0.0, 0.0);
+    p.goal.position = Eigen::Vector3d(5.0, 11.0, 0.0);
+    p.bounds.position_min = Eigen::Vector3d(-1.0, -1.0, -1.0);
+    p.bounds.position_max = Eigen::Vector3d(12.0, 16.0, 10.0);
+    const KnotVector kv =
+        KnotVector::clamped_uniform(p.spline.intervals, p.spline.order, p.spline.smoothness);
+    const std::array<Eigen::VectorXd, 3> alpha =
+        fit_control_points(p, kv, straight_line_path(p), p.horizon.duration);
+    const FlatTrajectory traj(kv, alpha, p.t0, p.t0 + p.horizon.duration);
+    const std::vector<ConstraintFamily> families = constraint_families(p);
+    const Eigen::VectorXd nodes = collocation_points(25, NodeDistribution::kChebyshevGaussLobatto);
+    const std::vector<double> taus(nodes.data(), nodes.data() + nodes.size());
+    const std::vector<double> grid = dense_grid(taus, 40);
+    for (bool logarithmic : {false, true}) {
+      std::vector<ConstraintFamily> fams = families;
+      for (ConstraintFamily& f : fams) {
+        if (f.kind == ConstraintFamilyKind::kObstacle) f.function.logarithmic = logarithmic;
+      }
+      const DenseCheck check = check_dense_grid(p, fams, traj, grid, 1e-6, false);
+      ASSERT_EQ(check.report.per_constraint.size(), fams.size());
+      for (std::size_t f = 0; f < fams.size(); ++f) {
+        const ConstraintFamily& fam = fams[f];
+        double worst = -kUnbounded;
+        for (double tau : grid) {
+          const FlatJet J = traj.jet<4>(p.t0 + 0.5 * (tau + 1.0) * p.horizon.duration);
+          double value;
+          if (fam.kind == ConstraintFamilyKind::kObstacle) {
+            const ConstraintSurface& s = fam.function.surface;
+            value = obstacle_constraint(s, J(0, 0), J(1, 0), J(2, 0));
+            if (logarithmic) value = std::log(value + s.level) - std::log(s.level);
+          } else {
+            value = evaluate_point_function_on_jet(fam.function, J, p.vehicle);
+          }
+          double lower = fam.lower, upper = fam.upper;
+          if (fam.squared) value = std::sqrt(std::max(0.0, value)), upper = std::sqrt(upper);
+          worst = std::max(worst, std::max(lower - value, value - upper));
+        }
+        const double got = check.report.per_constraint[f].violation;
+        EXPECT_NEAR(got, worst, 1e-8 * std::max(1.0, std::abs(worst)))
+            << fam.name << ", seed " << seed << (logarithmic ? ", log form" : "");
+      }
+    }
+  }
+}
+
+// The rows of a plan come back in PlanResult::row_sites: valid families, times in the horizon,
+// one per inequality row of the final NLP.
+TEST(Replanning, RowSitesDescribeTheFinalNlp) {
+  const PlanningProblem p = fqt::paper_simulation_1();
+  const PlanResult r = plan(p);
+  ASSERT_EQ(r.status, PlanStatus::kVerified) << r.message;
+  const std::vector<ConstraintFamily> families = constraint_families(p);
+  ASSERT_FALSE(r.row_sites.empty());
+  EXPECT_LE(static_cast<int>(r.row_sites.size()), r.num_constraints);
+  for (const PlanRowSite& s : r.row_sites) {
+    ASSERT_GE(s.family, 0);
+    ASSERT_LT(s.family, static_cast<int>(families.size()));
+    EXPECT_GE(s.time, p.t0);
+    EXPECT_LE(s.time, p.t0 + r.horizon);
+  }
+}
+
+// A replan from a previous plan with its rows is verified by its first solve, reaches the same
+// optimum (NLopt: the same NLP from its optimum), and meets every constraint on an independent
+// 20000-sample check.
+TEST(Replanning, PreviousRowsMakeTheFirstSolveVerified) {
+  for (const std::string solver : {"nlopt", "ipopt"}) {
+    PlanningProblem p = fqt::paper_simulation_1();
+    p.solver.name = solver;
+    const PlanResult cold = plan(p);
+    ASSERT_EQ(cold.status, PlanStatus::kVerified) << solver << ": " << cold.message;
+    ASSERT_GT(cold.solves, 1) << solver << ": the cold plan needs refinement (else the test is moot)";
+    PlannerOptions o;
+    o.initial_trajectory = cold.trajectory;
+    o.initial_rows = cold.row_sites;
+    const PlanResult warm = plan(p, o);
+    ASSERT_EQ(warm.status, PlanStatus::kVerified) << solver << ": " << warm.message;
+    EXPECT_EQ(warm.solves, 1) << solver;
+    EXPECT_LT(warm.total_iterations, cold.total_iterations) << solver;
+    // Ipopt's barrier pushes the start into the interior and may end in a neighbouring local
+    // minimum of the slightly larger NLP (the rows at the collocation points are re-screened)
+    const double tolerance = solver == "nlopt" ? 1e-6 : 2e-3;
+    EXPECT_NEAR(warm.objective, cold.objective, tolerance * cold.objective) << solver;
+    double depth = 0.0;
+    EXPECT_LT(fqt::worst_obstacle_violation(p, warm.trajectory, 20000, &depth), 1e-3) << solver;
+    EXPECT_LT(depth, 1e-4) << solver;
+  }
+}
+
+// Rows that do not fit the problem (unknown family, time outside the horizon) are ignored.
+TEST(Replanning, RowsThatDoNotFitAreIgnored) {
+  PlanningProblem p = fqt::paper_simulation_1();
+  p.solver.name = "nlopt";
+  const PlanResult cold = plan(p);
+  ASSERT_EQ(cold.status, PlanStatus::kVerified) << cold.message;
+  PlannerOptions o;
+  o.initial_trajectory = cold.trajectory;
+  o.initial_rows = {{-1, 1.0}, {1000, 1.0}, {0, -3.0}, {0, 99.0}, {0, std::nan("")}};
+  const PlanResult warm = plan(p, o);
+  ASSERT_EQ(warm.status, PlanStatus::kVerified) << warm.message;
+  EXPECT_NEAR(warm.objective, cold.objective, 1e-6 * cold.objective);
+}
+
+// set_blas_threads finds the BLAS the solvers load (OpenBLAS on Debian by default) or reports
+// that there is none; either way a plan afterwards is the same.
+TEST(BlasThreads, PinningToOneThreadKeepsThePlan) {
+  PlanningProblem p = fqt::paper_simulation_1();
+  const PlanResult before = plan(p);
+  const BlasThreadControl c = set_blas_threads(1);
+  if (c == BlasThreadControl::kOpenBlas) {
+    EXPECT_EQ(blas_threads(), 1);
+  }
+  const PlanResult after = plan(p);
+  ASSERT_EQ(after.status, PlanStatus::kVerified) << after.message;
+  EXPECT_NEAR(after.objective, before.objective, 1e-6 * before.objective) << to_string(c);
+}
+
+}  // namespace
