@@ -6,7 +6,8 @@
 //    region in the same run). "Step" is the control law on a precomputed reference jet; "Tracker"
 //    adds the reference evaluation from the planned FlatTrajectory (what an autopilot calls).
 //    Baselines in the same run: the shared-basis FlatTrajectory::jet, and the per-axis
-//    BSpline::evaluate it replaced; x_jet = median / median of FlatTrajectory::jet<4>.
+//    BSpline::evaluate it replaced; x_jet = median / median of FlatTrajectory::jet<4>, timed
+//    interleaved with every call (counter jet_median_ns).
 //  * Closed loop: the paper's Simulation 1 and 2 tracking experiments (simulate_closed_loop,
 //    CVODE), continuous and sampled at 500 Hz; counter sim_s_per_wall_s (simulated seconds per
 //    wall-clock second) and the work (controller calls, right-hand-side evaluations, steps).
@@ -206,38 +207,49 @@ double clock_overhead_ns() {
   return overhead;
 }
 
-/// Median of FlatTrajectory::jet<4> on Simulation 1's reference, measured once per run.
-double jet_median_ns() {
-  static const double median = [] {
-    const FlatTrajectory& ref = simulation_1().reference;
-    const std::vector<double> times = tick_times(ref);
-    const std::size_t n = times.size();
-    return time_calls(
-               latency_calls(),
-               [&](int i) {
-                 benchmark::DoNotOptimize(ref.jet<4>(times[static_cast<std::size_t>(i) % n]));
-               })
-        .median_ns;
-  }();
-  return median;
+/// Times `call(i)` as time_calls does, and interleaved with it (after each call) the baseline
+/// FlatTrajectory::jet<4> on Simulation 1's reference at the same tick, so that the ratio of the
+/// two medians holds under a changing machine load.
+struct Paired {
+  Latency subject;
+  Latency jet;
+};
+
+template <class Call>
+Paired time_against_jet(int calls, Call&& call) {
+  const FlatTrajectory& ref = simulation_1().reference;
+  const std::vector<double> times = tick_times(ref);
+  std::vector<double> ns(static_cast<std::size_t>(calls)), jet_ns(ns.size());
+  for (int i = 0; i < calls; ++i) {
+    const auto a = Clock::now();
+    call(i);
+    const auto b = Clock::now();
+    benchmark::DoNotOptimize(ref.jet<4>(times[static_cast<std::size_t>(i) % times.size()]));
+    const auto c = Clock::now();
+    ns[static_cast<std::size_t>(i)] = std::chrono::duration<double, std::nano>(b - a).count();
+    jet_ns[static_cast<std::size_t>(i)] = std::chrono::duration<double, std::nano>(c - b).count();
+  }
+  return {summarize(ns), summarize(jet_ns)};
 }
 
-void report(benchmark::State& state, const Latency& l, int calls) {
+void report(benchmark::State& state, const Paired& p, int calls) {
+  const Latency& l = p.subject;
   state.counters["median_ns"] = l.median_ns;
   state.counters["p99_9_ns"] = l.p99_9_ns;
   state.counters["max_ns"] = l.max_ns;
   state.counters["mean_ns"] = l.mean_ns;
   state.counters["clock_ns"] = clock_overhead_ns();
   state.counters["calls"] = calls;
-  state.counters["x_jet"] = l.median_ns / jet_median_ns();
+  state.counters["jet_median_ns"] = p.jet.median_ns;
+  state.counters["x_jet"] = l.median_ns / p.jet.median_ns;
 }
 
 // ---- reference evaluation ---------------------------------------------------------------------
 
 void BM_ClockOverhead(benchmark::State& state) {
   const int calls = latency_calls();
-  Latency l;
-  for (auto _ : state) l = time_calls(calls, [](int i) { benchmark::DoNotOptimize(i); });
+  Paired l;
+  for (auto _ : state) l = time_against_jet(calls, [](int i) { benchmark::DoNotOptimize(i); });
   report(state, l, calls);
 }
 BENCHMARK(BM_ClockOverhead)->Iterations(1)->Unit(benchmark::kMillisecond);
@@ -248,9 +260,9 @@ void BM_TrajectoryJet(benchmark::State& state) {
   const FlatTrajectory& ref = simulation_1().reference;
   const std::vector<double> times = tick_times(ref);
   const int calls = latency_calls();
-  Latency l;
+  Paired l;
   for (auto _ : state) {
-    l = time_calls(calls, [&](int i) {
+    l = time_against_jet(calls, [&](int i) {
       benchmark::DoNotOptimize(ref.jet<K>(times[static_cast<std::size_t>(i) % times.size()]));
     });
   }
@@ -264,9 +276,9 @@ void BM_TrajectoryJetPerAxis(benchmark::State& state) {
   const FlatTrajectory& ref = simulation_1().reference;
   const std::vector<double> times = tick_times(ref);
   const int calls = latency_calls();
-  Latency l;
+  Paired l;
   for (auto _ : state) {
-    l = time_calls(calls, [&](int i) {
+    l = time_against_jet(calls, [&](int i) {
       const double t = times[static_cast<std::size_t>(i) % times.size()];
       FlatJet J;
       std::array<double, kMaxSplineOrder> d;
@@ -295,9 +307,9 @@ void BM_Step(benchmark::State& state) {
   const std::size_t n = times.size();
   const int calls = latency_calls();
   long failed = 0;
-  Latency l;
+  Paired l;
   for (auto _ : state) {
-    l = time_calls(calls, [&](int i) {
+    l = time_against_jet(calls, [&](int i) {
       const std::size_t k = static_cast<std::size_t>(i) % n;
       const ControlOutput o = controller(jets[k], X[k]);
       failed += o.status != ControlStatus::kOk;
@@ -323,9 +335,9 @@ void BM_TrackerStep(benchmark::State& state) {
   const std::size_t n = times.size();
   const int calls = latency_calls();
   long failed = 0;
-  Latency l;
+  Paired l;
   for (auto _ : state) {
-    l = time_calls(calls, [&](int i) {
+    l = time_against_jet(calls, [&](int i) {
       const std::size_t k = static_cast<std::size_t>(i) % n;
       const ControlOutput o = tracker(times[k], X[k]);
       failed += o.status != ControlStatus::kOk;
@@ -343,21 +355,29 @@ BENCHMARK(BM_TrackerStep)
 
 // ---- closed loop ------------------------------------------------------------------------------
 
-/// simulate_closed_loop on Simulation 1 (arg 0) or 2 (arg 1), controller kVariants[arg 1],
-/// continuous (arg 2 = 0) or sampled at arg 2 Hz.
+/// simulate_closed_loop on Simulation 1 (arg 0 = 0) or 2 (arg 0 = 1) with controller
+/// kVariants[arg 1], continuous (arg 2 = 0) or sampled at arg 2 Hz; arg 3 = 1 selects CVODE for
+/// the sampled loop (the path before issue 6) instead of the default Dormand-Prince.
+/// sim_s_per_wall_s is measured on the wall clock (steady_clock), sim_s_per_cpu_s on this
+/// thread's CPU time (Google Benchmark's rate counters divide by CPU time).
 void BM_ClosedLoop(benchmark::State& state) {
   const Scenario& s = state.range(0) == 0 ? simulation_1() : simulation_2();
   const Variant& v = kVariants[static_cast<std::size_t>(state.range(1))];
   const TrajectoryTracker<> tracker(s.reference, make_controller(s, v));
   SimulationOptions sim;
   sim.control_rate = static_cast<double>(state.range(2));
+  if (state.range(3) == 1) sim.sampled_integrator = SampledIntegrator::kCvode;
   SimulationResult r;
+  double wall = 0.0;
   for (auto _ : state) {
+    const auto start = Clock::now();
     r = simulate_closed_loop(tracker, s.plant, sim);
     benchmark::ClobberMemory();
+    wall += std::chrono::duration<double>(Clock::now() - start).count();
   }
   const double simulated = r.end_time - s.reference.t0();
-  state.counters["sim_s_per_wall_s"] =
+  state.counters["sim_s_per_wall_s"] = simulated * static_cast<double>(state.iterations()) / wall;
+  state.counters["sim_s_per_cpu_s"] =
       benchmark::Counter(simulated, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["controller_calls"] = static_cast<double>(r.controller_calls);
   state.counters["rhs_evals"] = static_cast<double>(r.statistics.rhs_evaluations);
@@ -365,10 +385,18 @@ void BM_ClosedLoop(benchmark::State& state) {
   state.counters["resets"] = static_cast<double>(r.statistics.resets);
   state.counters["ok"] = r.ok() ? 1.0 : 0.0;
   state.counters["rms_3d_m"] = r.metrics.rms_error_3d;
-  state.SetLabel(s.name + "/" + v.name + (sim.control_rate > 0.0 ? "/500Hz" : "/continuous"));
+  std::string label = s.name + "/" + v.name;
+  if (sim.control_rate > 0.0) {
+    label += state.range(3) == 1 ? "/500Hz/cvode" : "/500Hz/dormand-prince";
+  } else {
+    label += "/continuous/cvode";
+  }
+  state.SetLabel(label);
 }
 BENCHMARK(BM_ClosedLoop)
-    ->ArgsProduct({{0, 1}, {0, 1, 2, 3}, {0, 500}})
+    ->ArgsProduct({{0, 1}, {0, 1, 2, 3}, {0, 500}, {0}})
     ->Unit(benchmark::kMillisecond);
+// the sampled loop on CVODE, the baseline of the Dormand-Prince figures
+BENCHMARK(BM_ClosedLoop)->ArgsProduct({{0, 1}, {0, 3}, {500}, {1}})->Unit(benchmark::kMillisecond);
 
 }  // namespace
