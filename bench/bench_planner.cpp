@@ -124,6 +124,9 @@ void report(benchmark::State& state, const PlanResult& r) {
   state.counters["solves"] = r.solves;
   state.counters["variables"] = r.num_variables;
   state.counters["constraints"] = r.num_constraints;
+  // CPU time per solver iteration (Ipopt iterations, NLopt evaluations)
+  state.counters["s_per_iteration"] = benchmark::Counter(
+      r.total_iterations, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 bool verified_or_skip(benchmark::State& state, const PlanResult& r) {
@@ -148,9 +151,10 @@ void run_plan(benchmark::State& state, const PlanningProblem& problem,
   report(state, last);
 }
 
-// From a previous verified plan of the same problem (replanning with an unchanged world).
-void run_warm(benchmark::State& state, const PlanningProblem& problem) {
-  PlannerOptions options;
+// From a previous verified plan of the same problem (replanning with an unchanged world): its
+// trajectory and its rows (PlannerOptions::initial_trajectory, initial_rows).
+void run_warm(benchmark::State& state, const PlanningProblem& problem,
+              PlannerOptions options = {}) {
   const PlanResult cold = flatquad::plan(problem, options);
   if (!verified_or_skip(state, cold)) {
     for (auto _ : state) {
@@ -224,12 +228,16 @@ int main(int argc, char** argv) {
               repetitions);
   }
   {
-    // the fastest configuration: NLopt without the exact clearance report (verification unchanged)
+    // without the exact clearance report (the dense-grid verification is unchanged)
     PlannerOptions fast;
     fast.report_clearance = false;
     configure(benchmark::RegisterBenchmark(
         "sim1/nlopt/straight_no_clearance",
         [fast](benchmark::State& s) { run_plan(s, sim1("nlopt"), fast); }),
+              repetitions);
+    configure(benchmark::RegisterBenchmark(
+                  "sim1/nlopt/warm_no_clearance",
+                  [fast](benchmark::State& s) { run_warm(s, sim1("nlopt"), fast); }),
               repetitions);
   }
 
