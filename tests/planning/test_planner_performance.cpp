@@ -38,6 +38,29 @@ TEST(FastPowAbs, EqualsTheDerivativeFormBitForBitAndStdPow) {
   }
 }
 
+// The dense check's obstacle evaluator is bit for bit evaluate_point_function() of kObstacle,
+// in both forms, for integer and non-integer exponents.
+TEST(DenseCheck, ObstacleEvaluatorEqualsThePointFunctionBitForBit) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-4.0, 4.0);
+  for (const Eigen::Vector3d& exponents :
+       {Eigen::Vector3d(2, 2, 10), Eigen::Vector3d(10, 10, 10), Eigen::Vector3d(3, 4.5, 64),
+        Eigen::Vector3d(2.25, 6, 9)}) {
+    Superellipsoid ob = fqt::make_obstacle("o", {1.0, -0.5, 2.0}, {0.9, 1.7, 3.0}, exponents);
+    for (bool logarithmic : {false, true}) {
+      PointFunction f = PointFunction::obstacle(
+          constraint_surface(ob, SafetyMargin{0.1, SafetyMarginKind::kLevelSet}));
+      f.logarithmic = logarithmic;
+      const detail::DenseObstacle fast(f);
+      for (int k = 0; k < 3000; ++k) {
+        FlatJet J = FlatJet::Zero();
+        for (int a = 0; a < 3; ++a) J(a, 0) = k == 0 ? ob.center[a] : u(rng);
+        EXPECT_EQ(fast.value(J), evaluate_point_function_on_jet(f, J, VehicleParameters{}));
+      }
+    }
+  }
+}
+
 // Per-axis jet orders give bit for bit the entries of the full jet.
 TEST(DenseCheck, PerAxisJetOrdersMatchTheFullJet) {
   const PlanResult r = plan(fqt::paper_simulation_1());

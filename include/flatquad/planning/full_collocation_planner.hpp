@@ -63,62 +63,18 @@ inline DenseCheck check_full_collocation_grid(const PlanningProblem& problem,
                                               const std::vector<ConstraintFamily>& families,
                                               const FullCollocationTrajectory& trajectory,
                                               const std::vector<double>& grid, double tolerance) {
-  DenseCheck out;
-  VerificationReport& rep = out.report;
-  rep.grid_points = static_cast<int>(grid.size());
-  rep.tolerance = tolerance;
-  out.violation_peaks.assign(families.size(), {});
-  out.violated.assign(families.size(), {});
   const double t0 = trajectory.t0(), T = trajectory.duration();
   auto to_time = [t0, T](double tau) { return t0 + 0.5 * (tau + 1.0) * T; };
-  const std::size_t nf = families.size(), ng = grid.size();
-  std::vector<double> violation(nf * ng, 0.0);
-  std::vector<FlatJet> jets(ng);
-  bool evaluation_failed = false;
-  for (std::size_t g = 0; g < ng; ++g) {
-    jets[g] = trajectory.jet(to_time(grid[g]));
-    for (std::size_t f = 0; f < nf; ++f) {
-      const ConstraintFamily& fam = families[f];
-      double value = evaluate_point_function_on_jet(fam.function, jets[g], problem.vehicle);
-      double upper = fam.upper;
-      if (fam.squared) value = std::sqrt(std::max(0.0, value)), upper = std::sqrt(upper);
-      double v = std::max(fam.lower - value, value - upper);
-      if (!std::isfinite(v)) v = std::numeric_limits<double>::infinity(), evaluation_failed = true;
-      violation[f * ng + g] = v;
-    }
-  }
-  rep.worst = ConstraintViolation{};
-  for (std::size_t f = 0; f < nf; ++f) {
-    const ConstraintFamily& fam = families[f];
-    const double* v = violation.data() + f * ng;
-    std::size_t worst = 0;
-    for (std::size_t g = 1; g < ng; ++g) {
-      if (v[g] > v[worst]) worst = g;
-    }
-    ConstraintViolation cv;
-    cv.time = to_time(grid[worst]);
-    cv.violation = v[worst];
-    cv.constraint = fam.name;
-    if (fam.kind != ConstraintFamilyKind::kObstacle && fam.kind != ConstraintFamilyKind::kLift) {
-      double value = evaluate_point_function_on_jet(fam.function, jets[worst], problem.vehicle);
-      if (fam.squared) value = std::sqrt(std::max(0.0, value));
-      const double upper = fam.squared ? std::sqrt(fam.upper) : fam.upper;
-      cv.constraint += (value - upper >= fam.lower - value) ? " max" : " min";
-    }
-    if (fam.kind == ConstraintFamilyKind::kObstacle && v[worst] > 0.0) {
-      cv.depth = std::max(0.0, -surface_distance(fam.function.surface, jets[worst].col(0)));
-    }
-    rep.per_constraint.push_back(cv);
-    if (cv.violation > rep.worst.violation) rep.worst = cv;
-    for (std::size_t g = 0; g < ng; ++g) {
-      if (!(v[g] > tolerance)) continue;
-      out.violated[f].push_back(grid[g]);
-      const bool left_ok = g == 0 || v[g] >= v[g - 1];
-      const bool right_ok = g + 1 == ng || v[g] > v[g + 1];
-      if (left_ok && right_ok) out.violation_peaks[f].push_back(grid[g]);
-    }
-  }
-  rep.passed = !evaluation_failed && !(rep.worst.violation > tolerance);
+  const std::size_t ng = grid.size();
+  std::vector<Eigen::Vector3d> position;
+  // the families as the flat planner checks them (verification.hpp), on the jets of (FC9)
+  DenseCheck out = check_dense_grid_on(
+      problem, families,
+      [&trajectory, &to_time](double tau, const std::array<int, 3>&) {
+        return trajectory.jet(to_time(tau));
+      },
+      to_time, grid, tolerance, &position);
+  VerificationReport& rep = out.report;
   // Clearance to the nominal surfaces: exact distance at the grid point of least distance and
   // its two neighbours, then golden-section search on the interpolant between the neighbours.
   for (std::size_t i = 0; i < problem.obstacles.size(); ++i) {
@@ -127,7 +83,7 @@ inline DenseCheck check_full_collocation_grid(const PlanningProblem& problem,
     double best_proxy = std::numeric_limits<double>::infinity();
     for (std::size_t g = 0; g < ng; ++g) {
       // first-order distance estimate (L - level) / |grad L|
-      const Eigen::Vector3d d = jets[g].col(0) - s.center;
+      const Eigen::Vector3d d = position[g] - s.center;
       double sum = 0.0, grad2 = 0.0;
       for (int a = 0; a < 3; ++a) {
         const double x = std::abs(d[a]) / s.semi_axes[a];

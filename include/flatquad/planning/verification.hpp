@@ -17,6 +17,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -379,22 +380,25 @@ struct DenseCheck {
   std::vector<std::vector<double>> violated;         ///< per family, every violated grid point
 };
 
-/// Evaluates every family on `grid` (normalized times) for `trajectory`.
-inline DenseCheck check_dense_grid(const PlanningProblem& problem,
-                                   const std::vector<ConstraintFamily>& families,
-                                   const FlatTrajectory& trajectory,
-                                   const std::vector<double>& grid, double tolerance,
-                                   bool report_clearance = true) {
+/// Evaluates every family on `grid` (normalized times) for any trajectory: `jet_at(tau,
+/// axis_order)` returns the flat outputs' jet at normalized time tau, each axis a at least to
+/// derivative order axis_order[a] (std::array<int, 3>); `to_time(tau)` gives seconds. Fills
+/// `position` (the path on the grid, for the clearance) when not null. The flat planner's
+/// check_dense_grid() and the full-collocation planner's check both run on this.
+template <class JetAt, class ToTime>
+DenseCheck check_dense_grid_on(const PlanningProblem& problem,
+                               const std::vector<ConstraintFamily>& families, const JetAt& jet_at,
+                               const ToTime& to_time, const std::vector<double>& grid,
+                               double tolerance, std::vector<Eigen::Vector3d>* position = nullptr) {
   DenseCheck out;
   VerificationReport& rep = out.report;
   rep.grid_points = static_cast<int>(grid.size());
   rep.tolerance = tolerance;
   out.violation_peaks.assign(families.size(), {});
   out.violated.assign(families.size(), {});
-  const PiecewisePolynomialJet poly(trajectory);
   const std::size_t nf = families.size(), ng = grid.size();
   std::vector<double> violation(nf * ng, 0.0);
-  std::vector<Eigen::Vector3d> position(ng);
+  std::vector<Eigen::Vector3d> positions(ng);
   bool evaluation_failed = false;
   // the highest order each axis needs, and the obstacles' fast evaluators
   std::array<int, 3> axis_order{0, 0, 0};
@@ -416,8 +420,8 @@ inline DenseCheck check_dense_grid(const PlanningProblem& problem,
     }
   }
   for (std::size_t g = 0; g < ng; ++g) {
-    const FlatJet J = poly.jet_at_tau(grid[g], axis_order);
-    position[g] = J.col(0);
+    const FlatJet J = jet_at(grid[g], axis_order);
+    positions[g] = J.col(0);
     for (std::size_t f = 0; f < nf; ++f) {
       const ConstraintFamily& fam = families[f];
       double value =
@@ -433,6 +437,7 @@ inline DenseCheck check_dense_grid(const PlanningProblem& problem,
   }
   rep.worst = ConstraintViolation{};
   rep.per_constraint.clear();
+  const std::array<int, 3> full_order{4, 4, 4};
   for (std::size_t f = 0; f < nf; ++f) {
     const ConstraintFamily& fam = families[f];
     const double* v = violation.data() + f * ng;
@@ -441,18 +446,18 @@ inline DenseCheck check_dense_grid(const PlanningProblem& problem,
       if (v[g] > v[worst]) worst = g;
     }
     ConstraintViolation cv;
-    cv.time = poly.to_time(grid[worst]);
+    cv.time = to_time(grid[worst]);
     cv.violation = v[worst];
     cv.constraint = fam.name;
     if (fam.kind != ConstraintFamilyKind::kObstacle && fam.kind != ConstraintFamilyKind::kLift) {
-      const FlatJet J = poly.jet_at_tau(grid[worst]);
+      const FlatJet J = jet_at(grid[worst], full_order);
       double value = evaluate_point_function_on_jet(fam.function, J, problem.vehicle);
       if (fam.squared) value = std::sqrt(std::max(0.0, value));
       const double upper = fam.squared ? std::sqrt(fam.upper) : fam.upper;
       cv.constraint += (value - upper >= fam.lower - value) ? " max" : " min";
     }
     if (fam.kind == ConstraintFamilyKind::kObstacle && v[worst] > 0.0) {
-      cv.depth = std::max(0.0, -surface_distance(fam.function.surface, position[worst]));
+      cv.depth = std::max(0.0, -surface_distance(fam.function.surface, positions[worst]));
     }
     rep.per_constraint.push_back(cv);
     if (cv.violation > rep.worst.violation) rep.worst = cv;
@@ -466,7 +471,23 @@ inline DenseCheck check_dense_grid(const PlanningProblem& problem,
     }
   }
   rep.passed = !evaluation_failed && !(rep.worst.violation > tolerance);
-  if (report_clearance) add_obstacle_clearance(problem, poly, grid, position, &rep);
+  if (position != nullptr) *position = std::move(positions);
+  return out;
+}
+
+/// Evaluates every family on `grid` (normalized times) for `trajectory`.
+inline DenseCheck check_dense_grid(const PlanningProblem& problem,
+                                   const std::vector<ConstraintFamily>& families,
+                                   const FlatTrajectory& trajectory,
+                                   const std::vector<double>& grid, double tolerance,
+                                   bool report_clearance = true) {
+  const PiecewisePolynomialJet poly(trajectory);
+  std::vector<Eigen::Vector3d> position;
+  DenseCheck out = check_dense_grid_on(
+      problem, families,
+      [&poly](double tau, const std::array<int, 3>& order) { return poly.jet_at_tau(tau, order); },
+      [&poly](double tau) { return poly.to_time(tau); }, grid, tolerance, &position);
+  if (report_clearance) add_obstacle_clearance(problem, poly, grid, position, &out.report);
   return out;
 }
 
