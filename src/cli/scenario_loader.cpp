@@ -690,13 +690,18 @@ void load_plant(const YamlValue& v, double horizon_hint, TrackSpec* t) {
 
 void load_integrator(const YamlValue& v, TrackSpec* t) {
   const YamlMap m = v.map({"rtol", "atol", "output_rate", "control_rate", "max_steps", "max_step",
-                           "duration", "method"});
+                           "duration", "method", "sampled_method"});
   auto& io = t->simulation.integrator;
   if (auto r = m.find("rtol")) io.relative_tolerance = r->number_in(1e-14, 1e-1, "a tolerance");
   if (auto a = m.find("atol")) io.absolute_tolerance = a->number_in(1e-16, 1.0, "a tolerance");
   if (auto s = m.find("max_steps")) io.max_steps = static_cast<long>(s->integer(1, 1000000000));
   if (auto s = m.find("max_step")) io.max_step = s->positive();
   if (auto meth = m.find("method")) io.use_bdf = meth->choice({"bdf", "adams"}) == "bdf";
+  if (auto sm = m.find("sampled_method")) {
+    t->simulation.sampled_integrator = sm->choice({"dormand_prince", "cvode"}) == "cvode"
+                                           ? SampledIntegrator::kCvode
+                                           : SampledIntegrator::kDormandPrince;
+  }
   if (auto r = m.find("output_rate")) t->simulation.output_rate = r->positive();
   if (auto c = m.find("control_rate")) {
     if (c->is_scalar() && c->text() == "continuous") {

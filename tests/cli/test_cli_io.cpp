@@ -217,6 +217,27 @@ TEST(ScenarioLoader, ErrorsNameFileLineAndKey) {
   EXPECT_THROW(cli::load_scenario_text(no_track, "x.yaml", {true, true}), cli::InputError);
 }
 
+TEST(ScenarioLoader, SampledIntegratorKey) {
+  const cli::Scenario d = cli::load_scenario_text(kMinimal, "minimal.yaml", {true, true});
+  EXPECT_EQ(d.track.simulation.sampled_integrator, flatquad::SampledIntegrator::kDormandPrince);
+  std::string text = kMinimal;
+  text += "  integrator: {control_rate: 500, sampled_method: cvode}\n";
+  const cli::Scenario c = cli::load_scenario_text(text, "x.yaml", {true, true});
+  EXPECT_EQ(c.track.simulation.sampled_integrator, flatquad::SampledIntegrator::kCvode);
+  EXPECT_EQ(c.track.simulation.control_rate, 500.0);
+  text = kMinimal;
+  text += "  integrator: {sampled_method: rk4}\n";
+  try {
+    cli::load_scenario_text(text, "x.yaml", {true, true});
+    FAIL() << "no error";
+  } catch (const cli::InputError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("x.yaml:", 0), 0u) << what;
+    EXPECT_NE(what.find("track.integrator.sampled_method"), std::string::npos) << what;
+    EXPECT_NE(what.find("dormand_prince"), std::string::npos) << what;
+  }
+}
+
 // A cheap stand-in for the fuzzer: random byte edits, insertions, deletions and truncations of
 // every shipped scenario must either load or be rejected with InputError, never anything else.
 TEST(ScenarioLoader, RandomMutationsOnlyEverRaiseInputError) {

@@ -187,9 +187,13 @@ TEST(Reentrancy, TwoSimulationsInThreadsGiveTheResultsTheyGiveAlone) {
   ASSERT_EQ(planned.status, flatquad::PlanStatus::kVerified) << planned.message;
   const std::vector<flatquad::ControllerKind> kinds{flatquad::ControllerKind::kFeedback,
                                                     flatquad::ControllerKind::kRobustFeedforward};
-  cli::TrackSpec continuous = s.track;
+  // 1.5 s of the 4 s plan: long enough for thousands of steps and noise draws, short enough for
+  // the continuous loop (CVODE restarted at every 1 kHz noise sample) under the sanitizers.
+  cli::TrackSpec sampled = s.track;
+  sampled.simulation.duration = 1.5;
+  cli::TrackSpec continuous = sampled;
   continuous.simulation.control_rate = 0.0;  // the controller inside CVODE's right-hand side
-  for (const cli::TrackSpec* track : std::vector<const cli::TrackSpec*>{&s.track, &continuous}) {
+  for (const cli::TrackSpec* track : std::vector<const cli::TrackSpec*>{&sampled, &continuous}) {
     SCOPED_TRACE(track->simulation.control_rate > 0 ? "sampled" : "continuous");
     std::vector<flatquad::SimulationResult> alone;
     for (const auto kind : kinds) {
