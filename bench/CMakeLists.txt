@@ -19,8 +19,9 @@ function(flatquad_add_benchmark name)
 endfunction()
 
 # One line per benchmark binary.
-if(TARGET flatquad::cvode AND TARGET flatquad::ipopt)
-  flatquad_add_benchmark(bench_control SOURCES bench_control.cpp LIBS flatquad::cvode flatquad::ipopt)
+if(TARGET flatquad::cvode AND TARGET flatquad_compiled)
+  # plans its references once: the compiled planner (bench_planner uses the headers alone)
+  flatquad_add_benchmark(bench_control SOURCES bench_control.cpp LIBS flatquad::cvode flatquad_compiled)
 endif()
 if(TARGET flatquad::ipopt AND TARGET flatquad::nlopt)
   flatquad_add_benchmark(bench_planner SOURCES bench_planner.cpp LIBS flatquad::ipopt flatquad::nlopt)

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 #include <Eigen/Dense>
-#include <Eigen/Eigenvalues>
+#include <Eigen/Eigenvalues>  // dynamic-size solvers only: one instantiation each
 
 #include "flatquad/control/gains.hpp"
 #include "flatquad/control/lyapunov.hpp"
@@ -35,7 +35,7 @@ Eigen::Matrix<double, N, N> kronecker_lyapunov(const Eigen::Matrix<double, N, N>
 template <int N>
 bool eigen_hurwitz(const std::array<double, std::size_t(N)>& k) {
   const auto H = companion_matrix(k);
-  Eigen::EigenSolver<Eigen::Matrix<double, N, N>> es(H, false);
+  Eigen::EigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(H), false);
   for (int i = 0; i < N; ++i) {
     if (!(es.eigenvalues()[i].real() < 0.0)) return false;
   }
@@ -109,7 +109,7 @@ TEST(Gains, PolesAgreeWithTheEigenvaluesOfTheCompanionMatrix) {
   std::uniform_real_distribution<double> u(-50.0, 700.0);
   auto sorted_eigenvalues = [](const auto& k) {
     constexpr int N = int(std::tuple_size<std::decay_t<decltype(k)>>::value);
-    Eigen::EigenSolver<Eigen::Matrix<double, N, N>> es(companion_matrix(k), false);
+    Eigen::EigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(companion_matrix(k)), false);
     std::array<std::complex<double>, std::size_t(N)> e{};
     for (int i = 0; i < N; ++i) e[std::size_t(i)] = es.eigenvalues()[i];
     return e;
@@ -161,7 +161,7 @@ void check_lyapunov(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<do
   const double scale = 1.0 + P.cwiseAbs().maxCoeff() * H.cwiseAbs().maxCoeff();
   EXPECT_LT(lyapunov_residual<N>(H, P, Q), 1e-10 * scale);
   EXPECT_LT((P - P.transpose()).cwiseAbs().maxCoeff(), 1e-14 * (1.0 + P.cwiseAbs().maxCoeff()));
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> es(P);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(P), Eigen::EigenvaluesOnly);
   EXPECT_GT(es.eigenvalues().minCoeff(), 0.0);
   const Eigen::Matrix<double, N, N> Pk = kronecker_lyapunov<N>(H, Q);
   EXPECT_LT((P - Pk).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + Pk.cwiseAbs().maxCoeff()));
@@ -190,7 +190,7 @@ TEST(Lyapunov, RandomHurwitzMatricesWithComplexSpectra) {
   for (int trial = 0; trial < 200; ++trial) {
     Eigen::Matrix4d M;
     for (int i = 0; i < 16; ++i) M.data()[i] = n(rng);
-    Eigen::EigenSolver<Eigen::Matrix4d> es(M, false);
+    Eigen::EigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(M), false);
     const double shift = es.eigenvalues().real().maxCoeff() + 0.1 + std::abs(n(rng));
     const Eigen::Matrix4d H = M - shift * Eigen::Matrix4d::Identity();
     Eigen::Matrix4d B;

@@ -68,7 +68,9 @@ SimulationOptions fine_output() {
 
 template <int N>
 double lambda_max(const Eigen::Matrix<double, N, N>& P) {
-  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>>(P).eigenvalues().maxCoeff();
+  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Eigen::MatrixXd(P), Eigen::EigenvaluesOnly)
+      .eigenvalues()
+      .maxCoeff();
 }
 
 TEST(RobustClosedLoop, RfbVerticalErrorStaysInTheUltimateBoundOfItsMatchedDisturbance) {
