@@ -314,9 +314,12 @@ inline StartOutcome run_start(const PlanningProblem& problem,
         check_dense_grid(problem, families, trajectory, grid, problem.verify.tolerance, false);
     out.verified = out.check.report.passed;
     if (out.verified || !problem.verify.refine || round >= problem.verify.max_refinements) {
-      // the clearance (exact distances) only for the plan that is returned
-      if (options.report_clearance)
-        add_obstacle_clearance(problem, trajectory, grid, &out.check.report);
+      // the clearance (exact distances) only for the plan that is returned, on the path the
+      // check evaluated (the same positions bit for bit)
+      if (options.report_clearance) {
+        add_obstacle_clearance(problem, PiecewisePolynomialJet(trajectory), grid,
+                               out.check.positions, &out.check.report);
+      }
       out.setup_seconds += seconds_since(t_setup);
       if (!out.verified && problem.verify.refine) {
         out.note = "not verified after " + std::to_string(round) + " refinements";

@@ -298,12 +298,19 @@ inline void add_obstacle_clearance(const PlanningProblem& problem,
   std::vector<double> proxy(ng);
   for (std::size_t i = 0; i < problem.obstacles.size(); ++i) {
     const ConstraintSurface s = nominal_surface(problem.obstacles[i]);
+    std::array<int, 3> n{};  // integer exponents recognized once (detail::dense_pow_abs)
+    for (int a = 0; a < 3; ++a) {
+      const double p = s.exponents[a];
+      n[static_cast<std::size_t>(a)] =
+          p == std::floor(p) && p >= 2.0 && p <= 64.0 ? static_cast<int>(p) - 2 : -1;
+    }
     for (std::size_t g = 0; g < ng; ++g) {
       const Eigen::Vector3d d = position[g] - s.center;
       double sum = 0.0, grad2 = 0.0;
       for (int a = 0; a < 3; ++a) {
         const double x = std::abs(d[a]) / s.semi_axes[a];
-        const double xp = detail::fast_pow_abs(x, s.exponents[a]);
+        const double xp =
+            detail::dense_pow_abs(x, s.exponents[a], n[static_cast<std::size_t>(a)]);
         sum += xp;
         const double gr = x > 0.0 ? s.exponents[a] * xp / (x * s.semi_axes[a]) : 0.0;
         grad2 += gr * gr;
@@ -378,6 +385,7 @@ struct DenseCheck {
   VerificationReport report;
   std::vector<std::vector<double>> violation_peaks;  ///< per family, normalized times
   std::vector<std::vector<double>> violated;         ///< per family, every violated grid point
+  std::vector<Eigen::Vector3d> positions;  ///< the path at every grid point (for the clearance)
 };
 
 /// Evaluates every family on `grid` (normalized times) for any trajectory: `jet_at(tau,
@@ -471,7 +479,8 @@ DenseCheck check_dense_grid_on(const PlanningProblem& problem,
     }
   }
   rep.passed = !evaluation_failed && !(rep.worst.violation > tolerance);
-  if (position != nullptr) *position = std::move(positions);
+  if (position != nullptr) *position = positions;
+  out.positions = std::move(positions);
   return out;
 }
 
@@ -482,12 +491,11 @@ inline DenseCheck check_dense_grid(const PlanningProblem& problem,
                                    const std::vector<double>& grid, double tolerance,
                                    bool report_clearance = true) {
   const PiecewisePolynomialJet poly(trajectory);
-  std::vector<Eigen::Vector3d> position;
   DenseCheck out = check_dense_grid_on(
       problem, families,
       [&poly](double tau, const std::array<int, 3>& order) { return poly.jet_at_tau(tau, order); },
-      [&poly](double tau) { return poly.to_time(tau); }, grid, tolerance, &position);
-  if (report_clearance) add_obstacle_clearance(problem, poly, grid, position, &out.report);
+      [&poly](double tau) { return poly.to_time(tau); }, grid, tolerance);
+  if (report_clearance) add_obstacle_clearance(problem, poly, grid, out.positions, &out.report);
   return out;
 }
 
