@@ -8,6 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include "flatquad/autodiff/dual1.hpp"
+#include "flatquad/autodiff/dual2.hpp"
+#include "flatquad/planning/flat_planning_nlp.hpp"
 #include "flatquad/planning/initial_guess.hpp"
 #include "flatquad/planning/planner.hpp"
 #include "flatquad/planning/verification.hpp"
@@ -34,6 +37,92 @@ TEST(FastPowAbs, EqualsTheDerivativeFormBitForBitAndStdPow) {
       EXPECT_EQ(fast, f0) << "a = " << a << ", p = " << p;
       EXPECT_NEAR(fast, std::pow(std::abs(a), p), 1e-13 * std::max(1.0, std::pow(std::abs(a), p)))
           << "a = " << a << ", p = " << p;
+    }
+  }
+}
+
+// Dual1 against Dual2 (same gradients) and central differences, on a composite of every
+// operation it implements.
+template <class S>
+S composite(const S& a, const S& b, const S& c) {
+  using std::atan2;
+  using std::exp;
+  using std::log;
+  using std::sqrt;
+  const S r = sqrt(a * a + b * b + 1.0);
+  return atan2(-b, r) * (2.0 - c) / (1.0 + a * a) + log(3.0 + c * c) * exp(0.1 * b) -
+         4.0 / (2.0 + r) + atan2(c, S(2.0)) + atan2(S(1.5), a + 3.0) +
+         detail::fast_pow_abs(a - 0.3, 3.5) + detail::fast_pow_abs(c, 10.0) - (-a);
+}
+
+TEST(Dual1, GradientsEqualDual2AndFiniteDifferences) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  for (int k = 0; k < 200; ++k) {
+    const std::array<double, 3> x{u(rng), u(rng), u(rng)};
+    using D1 = autodiff::Dual1<3>;
+    using D2 = autodiff::Dual2<3>;
+    const D1 f1 = composite(D1::variable(x[0], 0), D1::variable(x[1], 1), D1::variable(x[2], 2));
+    const D2 f2 = composite(D2::variable(x[0], 0), D2::variable(x[1], 1), D2::variable(x[2], 2));
+    EXPECT_NEAR(f1.v, f2.v, 1e-15 * std::max(1.0, std::abs(f2.v)));
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(f1.g[static_cast<std::size_t>(i)], f2.g[static_cast<std::size_t>(i)],
+                  1e-14 * std::max(1.0, std::abs(f2.g[static_cast<std::size_t>(i)])));
+      std::array<double, 3> xp = x, xm = x;
+      const double h = 1e-6;
+      xp[static_cast<std::size_t>(i)] += h;
+      xm[static_cast<std::size_t>(i)] -= h;
+      const double fd = (composite(xp[0], xp[1], xp[2]) - composite(xm[0], xm[1], xm[2])) / (2 * h);
+      EXPECT_NEAR(f1.g[static_cast<std::size_t>(i)], fd, 1e-6 * std::max(1.0, std::abs(fd)));
+    }
+  }
+}
+
+// The NLP's first-order passes (no Hessian structure asked for yet: Dual1) give the gradient
+// and Jacobian of the second-order passes (Dual2), and a Hessian asked for afterwards at the
+// same x is the Hessian of an NLP that always had it.
+TEST(Dual1, FirstOrderNlpPassesEqualSecondOrderOnes) {
+  std::vector<PlanningProblem> problems = {fqt::paper_simulation_1(),
+                                           fqt::random_planning_problem(4)};
+  problems[0].cost.kind = CostKind::kMinEffort;  // effort terms too
+  for (const PlanningProblem& p : problems) {
+    const std::vector<ConstraintFamily> families = constraint_families(p);
+    const Eigen::VectorXd nodes = collocation_points(p.collocation.points, p.collocation.nodes);
+    const std::vector<ConstraintSite> sites =
+        all_sites(families, std::vector<double>(nodes.data(), nodes.data() + nodes.size()));
+    FlatPlanningNlp first(p, sites), second(p, sites);
+    (void)second.hessian_sparsity();  // second order from the start, as under Ipopt
+    const int n = first.num_variables(), m = first.num_constraints();
+    const int nj = first.jacobian_sparsity().nonzeros();
+    std::mt19937 rng(1);
+    std::uniform_real_distribution<double> u(-0.3, 0.3);
+    Eigen::VectorXd x(n);
+    first.initial_point(x.data());
+    const KnotVector kv =
+        KnotVector::clamped_uniform(p.spline.intervals, p.spline.order, p.spline.smoothness);
+    x = first.pack(fit_control_points(p, kv, straight_line_path(p), p.horizon.duration),
+                   p.horizon.duration);
+    for (int j = 0; j < n; ++j) x[j] += u(rng);
+    Eigen::VectorXd g1(n), g2(n), j1(nj), j2(nj);
+    ASSERT_TRUE(first.gradient(x.data(), true, g1.data()));
+    ASSERT_TRUE(first.jacobian(x.data(), false, j1.data()));
+    ASSERT_TRUE(second.gradient(x.data(), true, g2.data()));
+    ASSERT_TRUE(second.jacobian(x.data(), false, j2.data()));
+    for (int k = 0; k < n; ++k) EXPECT_NEAR(g1[k], g2[k], 1e-13 * std::max(1.0, std::abs(g2[k])));
+    for (int k = 0; k < nj; ++k) EXPECT_NEAR(j1[k], j2[k], 1e-13 * std::max(1.0, std::abs(j2[k])));
+    // the Hessian after first-order passes at the same x (cached derivatives are upgraded)
+    Eigen::VectorXd lambda = Eigen::VectorXd::LinSpaced(m, 0.5, 1.5);
+    const int nh = second.hessian_sparsity().nonzeros();
+    ASSERT_EQ(first.hessian_sparsity().nonzeros(), nh);
+    Eigen::VectorXd h1(nh), h2(nh);
+    ASSERT_TRUE(first.hessian(x.data(), false, 0.7, lambda.data(), h1.data()));
+    ASSERT_TRUE(second.hessian(x.data(), false, 0.7, lambda.data(), h2.data()));
+    for (int k = 0; k < nh; ++k) EXPECT_EQ(h1[k], h2[k]) << p.name << " Hessian entry " << k;
+    for (int k = 0; k < nh; ++k) {
+      EXPECT_EQ(first.hessian_sparsity().rows[static_cast<std::size_t>(k)],
+                second.hessian_sparsity().rows[static_cast<std::size_t>(k)]);
+      EXPECT_EQ(first.hessian_sparsity().cols[static_cast<std::size_t>(k)],
+                second.hessian_sparsity().cols[static_cast<std::size_t>(k)]);
     }
   }
 }

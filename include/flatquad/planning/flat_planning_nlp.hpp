@@ -19,7 +19,8 @@
 //
 // Callbacks never allocate and never throw; the jets at all instants and all term derivatives
 // are cached per x (new_x). The Hessian's structure is built on first use (hessian_sparsity(),
-// which Ipopt asks for before any callback), so first-order solvers (NLopt) never pay for it.
+// which Ipopt asks for before any callback); until then derivatives are first order only
+// (autodiff::Dual1), so first-order solvers (NLopt) pay for neither.
 // Not thread-safe: one instance per thread.
 #pragma once
 
@@ -30,6 +31,7 @@
 #include <limits>
 #include <map>
 #include <string>
+#include <type_traits>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -37,6 +39,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 
+#include "flatquad/autodiff/dual1.hpp"
 #include "flatquad/autodiff/dual2.hpp"
 #include "flatquad/core/error.hpp"
 #include "flatquad/nlp/problem.hpp"
@@ -287,8 +290,8 @@ class FlatPlanningNlp final : public nlp::Problem {
 
   bool hessian(const double* x, bool new_x, double sigma, const double* lambda,
                double* values) override {
-    if (!update(x, new_x, true)) return false;
     build_hessian_structure();
+    if (!update(x, new_x, true, true)) return false;
     const int nnz = hessian_.nonzeros();
     for (int k = 0; k < nnz; ++k) values[k] = 0.0;
     const double T = duration_of(x);
@@ -815,9 +818,10 @@ class FlatPlanningNlp final : public nlp::Problem {
     return jets_[static_cast<std::size_t>((instant * 3 + axis) * kOrders + order)];
   }
 
-  template <int NV>
+  // D = Dual2<NV> (gradient and Hessian) or Dual1<NV> (gradient only).
+  template <class D>
   bool differentiate(const Term& t, double T) {
-    using D = autodiff::Dual2<NV>;
+    constexpr int NV = D::kSize;
     std::array<D, kMaxPointEntries> e{};
     const int count = t.entries.count;
     const D horizon = t.uses_horizon ? D::variable(T, count) : D(T);
@@ -837,35 +841,45 @@ class FlatPlanningNlp final : public nlp::Problem {
     if (!std::isfinite(f.v)) return false;
     double* out = derivs_.data() + t.deriv_begin;
     for (int i = 0; i < NV; ++i) out[i] = f.g[static_cast<std::size_t>(i)];
-    for (int k = 0; k < D::kHessianSize; ++k) out[NV + k] = f.h[static_cast<std::size_t>(k)];
-    for (int k = 0; k < NV + D::kHessianSize; ++k) {
+    int size = NV;
+    if constexpr (!std::is_same_v<D, autodiff::Dual1<NV>>) {
+      for (int k = 0; k < D::kHessianSize; ++k) out[NV + k] = f.h[static_cast<std::size_t>(k)];
+      size += D::kHessianSize;
+    }
+    for (int k = 0; k < size; ++k) {
       if (!std::isfinite(out[k])) return false;
     }
     return true;
   }
 
-  bool differentiate_term(const Term& t, double T) {
+  template <int NV>
+  bool differentiate(const Term& t, double T, bool second) {
+    return second ? differentiate<autodiff::Dual2<NV>>(t, T)
+                  : differentiate<autodiff::Dual1<NV>>(t, T);
+  }
+
+  bool differentiate_term(const Term& t, double T, bool second) {
     switch (t.nv) {
       case 1:
-        return differentiate<1>(t, T);
+        return differentiate<1>(t, T, second);
       case 2:
-        return differentiate<2>(t, T);
+        return differentiate<2>(t, T, second);
       case 3:
-        return differentiate<3>(t, T);
+        return differentiate<3>(t, T, second);
       case 4:
-        return differentiate<4>(t, T);
+        return differentiate<4>(t, T, second);
       case 5:
-        return differentiate<5>(t, T);
+        return differentiate<5>(t, T, second);
       case 6:
-        return differentiate<6>(t, T);
+        return differentiate<6>(t, T, second);
       case 7:
-        return differentiate<7>(t, T);
+        return differentiate<7>(t, T, second);
       case 8:
-        return differentiate<8>(t, T);
+        return differentiate<8>(t, T, second);
       case 9:
-        return differentiate<9>(t, T);
+        return differentiate<9>(t, T, second);
       case 10:
-        return differentiate<10>(t, T);
+        return differentiate<10>(t, T, second);
       default:
         return false;
     }
@@ -885,8 +899,10 @@ class FlatPlanningNlp final : public nlp::Problem {
     return f;
   }
 
-  /// Recomputes the cache at x: jets and values always, derivatives when asked.
-  bool update(const double* x, bool new_x, bool derivatives) {
+  /// Recomputes the cache at x: jets and values always, derivatives when asked (first order
+  /// only, on Dual1, until a solver has asked for the Hessian's structure; second order on
+  /// Dual2 after that or when `second`).
+  bool update(const double* x, bool new_x, bool derivatives, bool second = false) {
     bool same = have_values_ && !new_x;
     if (same) {
       // trust new_x == false, but never serve a cache that was filled at another point
@@ -899,9 +915,11 @@ class FlatPlanningNlp final : public nlp::Problem {
       have_values_ = true;
     }
     if (!values_ok_) return false;
-    if (derivatives && !have_derivatives_) {
-      derivatives_ok_ = compute_derivatives(x);
+    second = second || hessian_built_;
+    if (derivatives && (!have_derivatives_ || (second && !have_second_derivatives_))) {
+      derivatives_ok_ = compute_derivatives(x, second);
       have_derivatives_ = true;
+      have_second_derivatives_ = second;
     }
     return !derivatives || derivatives_ok_;
   }
@@ -957,13 +975,13 @@ class FlatPlanningNlp final : public nlp::Problem {
     return std::isfinite(objective_value_);
   }
 
-  bool compute_derivatives(const double* x) {
+  bool compute_derivatives(const double* x, bool second) {
     const double T = duration_of(x);
     for (const Term& t : rows_) {
-      if (!differentiate_term(t, T)) return false;
+      if (!differentiate_term(t, T, second)) return false;
     }
     for (const Term& t : effort_) {
-      if (!differentiate_term(t, T)) return false;
+      if (!differentiate_term(t, T, second)) return false;
     }
     return true;
   }
@@ -1083,6 +1101,7 @@ class FlatPlanningNlp final : public nlp::Problem {
   // cache (keyed on x)
   std::vector<double> cache_x_;
   bool have_values_ = false, have_derivatives_ = false;
+  bool have_second_derivatives_ = false;  ///< the cached derivatives include the Hessians
   bool values_ok_ = false, derivatives_ok_ = false;
   std::vector<double> jets_;     ///< tau-jets, (instant * 3 + axis) * 5 + order
   std::vector<double> derivs_;   ///< per term: gradient then Hessian (lower, row-major)

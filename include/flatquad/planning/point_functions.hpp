@@ -14,6 +14,7 @@
 #include <initializer_list>
 #include <utility>
 
+#include "flatquad/autodiff/dual1.hpp"
 #include "flatquad/autodiff/dual2.hpp"
 #include "flatquad/core/vehicle.hpp"
 #include "flatquad/flatness/flatness_map.hpp"
@@ -219,6 +220,12 @@ inline double fast_pow_abs(double a, double p) {
                          ? integer_power(x, static_cast<int>(p) - 2)
                          : std::pow(x, p - 2.0);
   return xm2 * x * x;
+}
+template <int N>
+autodiff::Dual1<N> fast_pow_abs(const autodiff::Dual1<N>& a, double p) {
+  double f0, f1, f2;
+  pow_abs_with_derivatives(a.v, p, &f0, &f1, &f2);
+  return autodiff::detail::chain1(a, f0, f1);
 }
 template <int N>
 autodiff::Dual2<N> fast_pow_abs(const autodiff::Dual2<N>& a, double p) {
