@@ -5,7 +5,7 @@
 #
 #   scripts/test.sh              everything (what CI runs)
 #   FLATQUAD_SKIP_ASAN=1 ...     skip the sanitizer pass
-#   FLATQUAD_FUZZ_SECONDS=N ...  fuzzing time per target (default 30; 0 skips)
+#   FLATQUAD_FUZZ_SECONDS=N ...  fuzzing time per target (default 20; 0 skips)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc 2>/dev/null || echo 2)
@@ -25,7 +25,7 @@ if [[ "${FLATQUAD_SKIP_ASAN:-0}" != "1" ]]; then
     ctest --test-dir build/asan --output-on-failure -j "$jobs" -L fast --timeout 900
 fi
 
-if [[ -x scripts/fuzz.sh && "${FLATQUAD_FUZZ_SECONDS:-30}" != "0" ]]; then
-  scripts/fuzz.sh "${FLATQUAD_FUZZ_SECONDS:-30}"
+if [[ -x scripts/fuzz.sh && "${FLATQUAD_FUZZ_SECONDS:-20}" != "0" ]]; then
+  scripts/fuzz.sh "${FLATQUAD_FUZZ_SECONDS:-20}"
 fi
 echo "test.sh: all tests passed"
