@@ -37,9 +37,27 @@ inline std::string check_trajectory(const FlatTrajectory& t) {
   }
   for (const double s : {t.t0(), 0.5 * (t.t0() + t.tf()), t.tf()}) {
     const FlatJet J = t.jet<4>(s);
-    if (!J.allFinite()) return "accepted a trajectory that is not finite at t = " + std::to_string(s);
+    if (!J.allFinite())
+      return "accepted a trajectory that is not finite at t = " + std::to_string(s);
   }
   return "";
+}
+
+/// Runs `check` (which returns "" or what it found wrong) and turns what it throws into the
+/// verdict: an InputError must name `file` first; anything else is a finding.
+template <class Check>
+std::string guarded(const std::string& file, Check&& check) {
+  try {
+    return check();
+  } catch (const cli::InputError& e) {
+    return check_message(e, file);
+  } catch (const std::bad_alloc&) {
+    return "out of memory (a size limit is missing)";
+  } catch (const std::exception& e) {
+    return std::string("unexpected exception: ") + e.what();
+  } catch (...) {
+    return "unexpected non-standard exception";
+  }
 }
 
 }  // namespace detail
@@ -48,30 +66,25 @@ inline std::string check_trajectory(const FlatTrajectory& t) {
 /// flatquad-track planning in-process.
 inline std::string check_scenario(const std::string& text) {
   const std::string file = "fuzz.yaml";
-  const cli::LoadOptions option_sets[] = {{true, false, false}, {false, true, false},
-                                          {true, true, true}};
+  const cli::LoadOptions option_sets[] = {
+      {true, false, false}, {false, true, false}, {true, true, true}};
   for (const cli::LoadOptions& options : option_sets) {
-    try {
+    const std::string bad = detail::guarded(file, [&]() -> std::string {
       const cli::Scenario s = cli::load_scenario_text(text, file, options);
       const VehicleParameters& v = s.problem.vehicle;
-      for (const double p : {v.mass, v.inertia_x, v.inertia_y, v.inertia_z, v.arm_length,
-                             v.gravity}) {
-        if (!(std::isfinite(p) && p > 0.0)) return "accepted a vehicle parameter " + std::to_string(p);
+      for (const double p :
+           {v.mass, v.inertia_x, v.inertia_y, v.inertia_z, v.arm_length, v.gravity}) {
+        if (!(std::isfinite(p) && p > 0.0))
+          return "accepted a vehicle parameter " + std::to_string(p);
       }
       if (s.has_plan) {
-        const double T = s.problem.horizon.free ? s.problem.horizon.max : s.problem.horizon.duration;
+        const double T =
+            s.problem.horizon.free ? s.problem.horizon.max : s.problem.horizon.duration;
         if (!(std::isfinite(T) && T > 0.0)) return "accepted a horizon " + std::to_string(T);
       }
-    } catch (const cli::InputError& e) {
-      const std::string bad = detail::check_message(e, file);
-      if (!bad.empty()) return bad;
-    } catch (const std::bad_alloc&) {
-      return "out of memory (a size limit is missing)";
-    } catch (const std::exception& e) {
-      return std::string("unexpected exception: ") + e.what();
-    } catch (...) {
-      return "unexpected non-standard exception";
-    }
+      return "";
+    });
+    if (!bad.empty()) return bad;
   }
   return "";
 }
@@ -79,21 +92,13 @@ inline std::string check_scenario(const std::string& text) {
 /// The plan-CSV reader and the C4 interpolation flatquad-track builds from it.
 inline std::string check_plan_csv(const std::string& text) {
   const std::string file = "fuzz.csv";
-  try {
+  return detail::guarded(file, [&]() -> std::string {
     const cli::PlanSamples samples = cli::read_plan_csv_text(text, file);
     for (std::size_t i = 1; i < samples.t.size(); ++i) {
       if (!(samples.t[i] > samples.t[i - 1])) return "accepted non-increasing time";
     }
     return detail::check_trajectory(cli::trajectory_from_samples(samples, file));
-  } catch (const cli::InputError& e) {
-    return detail::check_message(e, file);
-  } catch (const std::bad_alloc&) {
-    return "out of memory (a size limit is missing)";
-  } catch (const std::exception& e) {
-    return std::string("unexpected exception: ") + e.what();
-  } catch (...) {
-    return "unexpected non-standard exception";
-  }
+  });
 }
 
 /// The plan-summary (JSON) reader, through a file at `path` (it must end in ".json").
@@ -103,21 +108,13 @@ inline std::string check_plan_json(const std::string& text, const std::string& p
   const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size();
   std::fclose(f);
   if (!written) return "";
-  try {
+  return detail::guarded(path, [&]() -> std::string {
     const cli::LoadedPlan plan = cli::read_plan_file(path);
     if (plan.status != "verified" && plan.status != "unverified") {
       return "accepted a plan with status '" + plan.status + "'";
     }
     return detail::check_trajectory(plan.trajectory);
-  } catch (const cli::InputError& e) {
-    return detail::check_message(e, path);
-  } catch (const std::bad_alloc&) {
-    return "out of memory (a size limit is missing)";
-  } catch (const std::exception& e) {
-    return std::string("unexpected exception: ") + e.what();
-  } catch (...) {
-    return "unexpected non-standard exception";
-  }
+  });
 }
 
 }  // namespace flatquad::fuzz

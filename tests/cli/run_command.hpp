@@ -120,4 +120,19 @@ inline std::vector<std::string> list_dir(const std::filesystem::path& dir) {
   return names;
 }
 
+/// JSON text (plan summaries, tracking summaries) without the lines of wall-clock times, the
+/// `*_seconds` keys: the only fields that may differ between two runs of the same input.
+inline std::string without_timings(const std::string& text) {
+  std::string out;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    const std::string line = text.substr(start, end - start);
+    if (line.find("_seconds\"") == std::string::npos) out += line + "\n";
+    start = end + 1;
+  }
+  return out;
+}
+
 }  // namespace flatquad::testing

@@ -18,6 +18,7 @@ namespace {
 
 using flatquad::testing::list_dir;
 using flatquad::testing::read_file;
+using flatquad::testing::without_timings;
 using flatquad::testing::run_command;
 using flatquad::testing::TempDir;
 using flatquad::testing::write_file;
@@ -52,20 +53,6 @@ track:
     initial_offset: {position: [0.05, -0.05, 0.02]}
   integrator: {rtol: 1.0e-8, atol: 1.0e-10, output_rate: 100, control_rate: 500}
 )yaml";
-
-/// JSON text without the lines of wall-clock times (the only fields that may differ).
-std::string without_timings(const std::string& text) {
-  std::string out;
-  std::size_t start = 0;
-  while (start < text.size()) {
-    std::size_t end = text.find('\n', start);
-    if (end == std::string::npos) end = text.size();
-    const std::string line = text.substr(start, end - start);
-    if (line.find("_seconds\"") == std::string::npos) out += line + "\n";
-    start = end + 1;
-  }
-  return out;
-}
 
 /// Runs `argv` in two fresh directories and expects every file they create to be identical
 /// (JSON up to the timings). Returns the number of files compared.

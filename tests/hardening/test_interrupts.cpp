@@ -22,6 +22,7 @@ namespace {
 
 using flatquad::testing::list_dir;
 using flatquad::testing::read_file;
+using flatquad::testing::without_timings;
 using flatquad::testing::start_command;
 using flatquad::testing::TempDir;
 using flatquad::testing::wait_command;
@@ -71,20 +72,6 @@ void prepare(const TempDir& dir, const Tool& tool) {
   fs::create_directory(dir / "out");
   if (!tool.scenario_text.empty()) write_file(dir / "s.yaml", tool.scenario_text);
   for (const auto& o : tool.outputs) write_file(dir / o, "OLD " + o + "\n");
-}
-
-/// The plan summary holds the solver's wall-clock times; everything else must be identical.
-std::string without_timings(const std::string& text) {
-  std::string out;
-  std::size_t start = 0;
-  while (start < text.size()) {
-    std::size_t end = text.find('\n', start);
-    if (end == std::string::npos) end = text.size();
-    const std::string line = text.substr(start, end - start);
-    if (line.find("_seconds\"") == std::string::npos) out += line + "\n";
-    start = end + 1;
-  }
-  return out;
 }
 
 bool is_temporary(const std::string& name) { return name.find(".tmp-") != std::string::npos; }
