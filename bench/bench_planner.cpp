@@ -2,19 +2,24 @@
 //
 //   sim1/<method>/<start>   the paper's Simulation 1 end to end (validation, NLP set-up, solves,
 //                           dense-grid verification, refinement, clearance report): flat planner
-//                           with Ipopt and with NLopt SLSQP, and the full-collocation baseline,
+//                           with Ipopt (`ipopt`: the default linear solver "auto", here the dense
+//                           KKT solver; `ipopt_mumps`: MUMPS) and with NLopt SLSQP, and the
+//                           full-collocation baseline,
 //                           from the straight-line start; the flat planner also warm-started from
 //                           a previous plan of the same problem (replanning).
 //   obstacles/N             a random forest of N trunks (1..100) crossed diagonally
 //   collocation/N           Simulation 1 with N collocation points (25..400)
 //   intervals/N             Simulation 1 with an N-interval spline (1..32), order 8, smoothness 5
 //                           (N = 1: order 12, smoothness 11, the paper's spline)
+//   intervals_dense/N,      the same with the dense KKT solver and with MUMPS, N up to 64:
+//   intervals_mumps/N       where the dense KKT solver stops paying (SolverOptions::ipopt_linear_solver = "auto" switches at
+//                           kAutoDenseKktOrder)
 //
 // Every iteration must return a verified plan, or the benchmark stops with an error: a fast
 // wrong answer is not a result. Counters: objective, iterations, solves, variables and
 // constraints of the final NLP. Times are medians over repetitions (--benchmark_repetitions,
 // default 5 here), process CPU time and wall time. At the end a table gives each median as a
-// ratio to sim1/ipopt/straight measured in the same run, and the complexity fits
+// ratio to sim1/ipopt_mumps/straight measured in the same run, and the complexity fits
 // (Google Benchmark's Complexity(), least squares over the N of a family).
 //
 // The BLAS is pinned to one thread first (solvers/blas_threads.hpp), as in the CLI executables.
@@ -42,13 +47,14 @@ using flatquad::PlanningProblem;
 using flatquad::PlanResult;
 using flatquad::PlanStatus;
 
-constexpr const char* kBaseline = "sim1/ipopt/straight";
+constexpr const char* kBaseline = "sim1/ipopt_mumps/straight";
 
 // ---- scenarios ---------------------------------------------------------------------------------
 
 PlanningProblem sim1(const std::string& method) {
   PlanningProblem p = flatquad::testing::paper_simulation_1();
   if (method == "nlopt") p.solver.name = "nlopt";
+  if (method == "ipopt_mumps") p.solver.ipopt_linear_solver = "mumps";
   if (method == "full_collocation") p.method = flatquad::PlanningMethod::kFullCollocation;
   return p;
 }
@@ -113,6 +119,18 @@ PlanningProblem with_collocation(int points) {
 PlanningProblem with_intervals(int intervals) {
   PlanningProblem p = flatquad::testing::paper_simulation_1();
   p.spline = intervals == 1 ? flatquad::SplineSpec{1, 12, 11} : flatquad::SplineSpec{intervals, 8, 5};
+  return p;
+}
+
+PlanningProblem with_intervals_dense(int intervals) {
+  PlanningProblem p = with_intervals(intervals);
+  p.solver.ipopt_linear_solver = "dense";
+  return p;
+}
+
+PlanningProblem with_intervals_mumps(int intervals) {
+  PlanningProblem p = with_intervals(intervals);
+  p.solver.ipopt_linear_solver = "mumps";
   return p;
 }
 
@@ -217,14 +235,14 @@ int main(int argc, char** argv) {
   const int repetitions = smoke ? 1 : 5;
   const int scaled_repetitions = smoke ? 1 : 3;
 
-  for (const std::string method : {"ipopt", "nlopt", "full_collocation"}) {
+  for (const std::string method : {"ipopt", "ipopt_mumps", "nlopt", "full_collocation"}) {
     configure(benchmark::RegisterBenchmark(("sim1/" + method + "/straight").c_str(),
                                            [method](benchmark::State& s) {
                                              run_plan(s, sim1(method), PlannerOptions{});
                                            }),
               repetitions);
   }
-  for (const std::string method : {"ipopt", "nlopt"}) {
+  for (const std::string method : {"ipopt", "ipopt_mumps", "nlopt"}) {
     configure(benchmark::RegisterBenchmark(("sim1/" + method + "/warm").c_str(),
                                            [method](benchmark::State& s) { run_warm(s, sim1(method)); }),
               repetitions);
@@ -259,6 +277,8 @@ int main(int argc, char** argv) {
   scaled("obstacles", forest, {1, 2, 5, 10, 20, 50, 100});
   scaled("collocation", with_collocation, {25, 50, 100, 200, 400});
   scaled("intervals", with_intervals, {1, 2, 4, 8, 16, 32});
+  scaled("intervals_dense", with_intervals_dense, {8, 16, 32, 64});
+  scaled("intervals_mumps", with_intervals_mumps, {8, 16, 32, 64});
 
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

@@ -519,8 +519,8 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
     if (auto d = sm.find("derivative_test")) p.solver.derivative_test = d->boolean();
     if (auto mu = sm.find("mu_strategy")) p.solver.ipopt_mu_strategy = mu->choice({"adaptive", "monotone"});
     if (auto ls = sm.find("linear_solver")) {
-      p.solver.ipopt_linear_solver = ls->choice({"mumps", "ma27", "ma57", "ma77", "ma86", "ma97",
-                                                 "pardiso"});
+      p.solver.ipopt_linear_solver = ls->choice({"auto", "dense", "mumps", "ma27", "ma57", "ma77",
+                                                 "ma86", "ma97", "pardiso"});
     }
   }
   if (auto vs = m.find("verify")) {

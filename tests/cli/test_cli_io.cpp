@@ -217,6 +217,21 @@ TEST(ScenarioLoader, ErrorsNameFileLineAndKey) {
   EXPECT_THROW(cli::load_scenario_text(no_track, "x.yaml", {true, true}), cli::InputError);
 }
 
+/// Loading `text` (as x.yaml) fails with an InputError that names the file, `key` and, among
+/// the expected values, `expected`.
+void expect_input_error(const std::string& text, const std::string& key,
+                        const std::string& expected) {
+  try {
+    cli::load_scenario_text(text, "x.yaml", {true, true});
+    ADD_FAILURE() << "no error for " << key;
+  } catch (const cli::InputError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("x.yaml:", 0), 0u) << what;
+    EXPECT_NE(what.find(key), std::string::npos) << what;
+    EXPECT_NE(what.find(expected), std::string::npos) << what;
+  }
+}
+
 TEST(ScenarioLoader, SampledIntegratorKey) {
   const cli::Scenario d = cli::load_scenario_text(kMinimal, "minimal.yaml", {true, true});
   EXPECT_EQ(d.track.simulation.sampled_integrator, flatquad::SampledIntegrator::kDormandPrince);
@@ -227,15 +242,21 @@ TEST(ScenarioLoader, SampledIntegratorKey) {
   EXPECT_EQ(c.track.simulation.control_rate, 500.0);
   text = kMinimal;
   text += "  integrator: {sampled_method: rk4}\n";
-  try {
-    cli::load_scenario_text(text, "x.yaml", {true, true});
-    FAIL() << "no error";
-  } catch (const cli::InputError& e) {
-    const std::string what = e.what();
-    EXPECT_EQ(what.rfind("x.yaml:", 0), 0u) << what;
-    EXPECT_NE(what.find("track.integrator.sampled_method"), std::string::npos) << what;
-    EXPECT_NE(what.find("dormand_prince"), std::string::npos) << what;
+  expect_input_error(text, "track.integrator.sampled_method", "dormand_prince");
+}
+
+TEST(ScenarioLoader, IpoptLinearSolverKey) {
+  const cli::Scenario d = cli::load_scenario_text(kMinimal, "minimal.yaml", {true, true});
+  EXPECT_EQ(d.problem.solver.ipopt_linear_solver, "auto");
+  for (const char* ls : {"auto", "dense", "mumps"}) {
+    std::string text = kMinimal;
+    text.replace(text.find("track:"), 0, std::string("  solver: {linear_solver: ") + ls + "}\n");
+    const cli::Scenario s = cli::load_scenario_text(text, "x.yaml", {true, true});
+    EXPECT_EQ(s.problem.solver.ipopt_linear_solver, ls);
   }
+  std::string text = kMinimal;
+  text.replace(text.find("track:"), 0, "  solver: {linear_solver: lapack}\n");
+  expect_input_error(text, "plan.solver.linear_solver", "dense");
 }
 
 // A cheap stand-in for the fuzzer: random byte edits, insertions, deletions and truncations of

@@ -110,7 +110,9 @@ struct SolverOptions {
   std::string nlopt_algorithm = "slsqp";  ///< "slsqp" | "auglag_lbfgs" | "mma" | "ccsaq"
   bool derivative_test = false;        ///< run Ipopt's second-order derivative checker
   std::string ipopt_mu_strategy = "adaptive";
-  std::string ipopt_linear_solver = "mumps";
+  /// "auto" (dense for small KKT systems, else MUMPS) | "dense" (solvers/ipopt_dense_kkt.hpp) |
+  /// "mumps" | an HSL solver ("ma27", "ma57", ... when Ipopt can load one)
+  std::string ipopt_linear_solver = "auto";
 };
 
 /// What a solve returns. x is the final iterate even when the solve failed (callers must check

@@ -11,7 +11,11 @@
 //   max_cpu_time                              SolverOptions::max_seconds (wall clock is also
 //                                             enforced through intermediate_callback)
 //   print_level (0 = silent), sb = yes        no banner, no console journal unless print_level > 0
-//   mu_strategy, linear_solver                SolverOptions::ipopt_mu_strategy / _linear_solver
+//   mu_strategy                               SolverOptions::ipopt_mu_strategy
+//   linear_solver                             SolverOptions::ipopt_linear_solver: "auto" resolves
+//                                             to "dense" (solvers/ipopt_dense_kkt.hpp, installed
+//                                             in Ipopt's MA27 slot) for small KKT systems, else
+//                                             "mumps"
 //   hessian_approximation = exact             the problem's exact Hessian
 //   jac_c_constant / jac_d_constant           from
 //   Problem::equality/inequality_constraints_are_linear warm_start_init_point = yes,
@@ -20,7 +24,8 @@
 //   derivative_test = second-order            when SolverOptions::derivative_test; its output is
 //                                             captured into SolveResult::derivative_test_report
 // No options file is read (an ipopt.opt in the working directory is ignored). Solves with MUMPS
-// are serialized process-wide (see detail::mumps_mutex()); other work runs in parallel. Benchmarks may
+// are serialized process-wide (see detail::mumps_mutex()); solves with the dense KKT solver and
+// all other work run in parallel. Benchmarks may
 // define FLATQUAD_IPOPT_EXTRA_OPTIONS(options_list) before including this header to set more
 // Ipopt options (it runs after the ones above).
 #pragma once
@@ -34,6 +39,7 @@
 #include <sstream>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <Eigen/Core>
 // Ipopt's headers are not -Wextra clean; keep their warnings out of our builds.
@@ -45,6 +51,7 @@
 #pragma GCC diagnostic pop
 
 #include "flatquad/nlp/problem.hpp"
+#include "flatquad/solvers/ipopt_dense_kkt.hpp"
 
 namespace flatquad {
 
@@ -340,6 +347,32 @@ class IpoptAdapter : public Ipopt::TNLP {
 
 }  // namespace detail
 
+namespace detail {
+
+/// Upper bound on the order of the dense part S of the KKT matrix that the dense solver
+/// factors (solvers/ipopt_dense_kkt.hpp): free variables plus equality rows (every inequality
+/// row is eliminated with its slack).
+inline int dense_kkt_order(const nlp::Problem& problem) {
+  const int n = problem.num_variables(), m = problem.num_constraints();
+  std::vector<double> xl(static_cast<std::size_t>(n)), xu(static_cast<std::size_t>(n));
+  std::vector<double> gl(static_cast<std::size_t>(m)), gu(static_cast<std::size_t>(m));
+  problem.bounds(xl.data(), xu.data(), gl.data(), gu.data());
+  int order = 0;
+  for (int j = 0; j < n; ++j) order += xl[static_cast<std::size_t>(j)] == xu[static_cast<std::size_t>(j)] ? 0 : 1;
+  for (int i = 0; i < m; ++i) order += gl[static_cast<std::size_t>(i)] == gu[static_cast<std::size_t>(i)] ? 1 : 0;
+  return order;
+}
+
+/// The linear solver to use: SolverOptions::ipopt_linear_solver, with "auto" resolved to
+/// "dense" when dense_kkt_order() is at most kAutoDenseKktOrder and to "mumps" above.
+inline std::string ipopt_linear_solver_for(const nlp::Problem& problem,
+                                           const nlp::SolverOptions& options) {
+  if (options.ipopt_linear_solver != "auto") return options.ipopt_linear_solver;
+  return dense_kkt_order(problem) <= kAutoDenseKktOrder ? "dense" : "mumps";
+}
+
+}  // namespace detail
+
 /// Solves `problem` with Ipopt. Never throws for solver failures: the status says what happened
 /// and `message` gives Ipopt's words. x is the final iterate (check status before using it).
 inline nlp::SolveResult solve_with_ipopt(nlp::Problem& problem, const nlp::SolverOptions& options,
@@ -349,7 +382,8 @@ inline nlp::SolveResult solve_with_ipopt(nlp::Problem& problem, const nlp::Solve
   // Taken before the clock starts: waiting for another thread's solve counts neither towards
   // max_seconds nor towards result.seconds. Released after `app` (declared below) is destroyed.
   std::unique_lock<std::mutex> mumps_lock(detail::mumps_mutex(), std::defer_lock);
-  if (options.ipopt_linear_solver == "mumps") mumps_lock.lock();
+  const std::string linear_solver = detail::ipopt_linear_solver_for(problem, options);
+  if (linear_solver == "mumps") mumps_lock.lock();
   const auto start = std::chrono::steady_clock::now();
   try {
     const int n = problem.num_variables(), m = problem.num_constraints();
@@ -373,7 +407,23 @@ inline nlp::SolveResult solve_with_ipopt(nlp::Problem& problem, const nlp::Solve
     o->SetIntegerValue("print_level", options.print_level > 0 ? options.print_level : 0);
     o->SetStringValue("sb", "yes");
     o->SetStringValue("mu_strategy", options.ipopt_mu_strategy);
-    o->SetStringValue("linear_solver", options.ipopt_linear_solver);
+    if (linear_solver == "dense") {
+      const int order = detail::dense_kkt_order(problem);
+      if (order > kMaxDenseKktOrder) {
+        result.status = nlp::SolveStatus::kInvalidProblem;
+        result.message = "Ipopt: linear solver \"dense\": " + std::to_string(order) +
+                         " free variables and equality rows, more than the dense solver's limit"
+                         " of " + std::to_string(kMaxDenseKktOrder) + " (use \"mumps\" or \"auto\")";
+        return result;
+      }
+      install_dense_kkt_solver();
+      o->SetStringValue("linear_solver", "ma27");  // the slot the dense solver occupies
+      o->SetStringValue("linear_system_scaling", "none");
+      o->SetNumericValue("ma27_la_init_factor", 1.0);  // exactly what the analysis asks for
+      o->SetNumericValue("ma27_liw_init_factor", 1.0);
+    } else {
+      o->SetStringValue("linear_solver", linear_solver);
+    }
     o->SetStringValue("hessian_approximation", "exact");
     o->SetStringValue("jac_c_constant", problem.equality_constraints_are_linear() ? "yes" : "no");
     o->SetStringValue("jac_d_constant", problem.inequality_constraints_are_linear() ? "yes" : "no");
