@@ -3,9 +3,10 @@
 //   sim1/<method>/<start>   the paper's Simulation 1 end to end (validation, NLP set-up, solves,
 //                           dense-grid verification, refinement, clearance report): flat planner
 //                           with Ipopt (`ipopt`: the default linear solver "auto", here the dense
-//                           KKT solver; `ipopt_mumps`: MUMPS) and with NLopt SLSQP, and the
-//                           full-collocation baseline,
-//                           from the straight-line start; the flat planner also warm-started from
+//                           KKT solver; `ipopt_mumps`: MUMPS; `ipopt_probing`: dense, with
+//                           Mehrotra's probing for the barrier parameter) and with NLopt SLSQP,
+//                           and the full-collocation baseline, from the straight-line start;
+//                           the flat planner also warm-started from
 //                           a previous plan of the same problem (replanning).
 //   obstacles/N             a random forest of N trunks (1..100) crossed diagonally
 //   collocation/N           Simulation 1 with N collocation points (25..400)
@@ -55,6 +56,7 @@ PlanningProblem sim1(const std::string& method) {
   PlanningProblem p = flatquad::testing::paper_simulation_1();
   if (method == "nlopt") p.solver.name = "nlopt";
   if (method == "ipopt_mumps") p.solver.ipopt_linear_solver = "mumps";
+  if (method == "ipopt_probing") p.solver.ipopt_mu_oracle = "probing";
   if (method == "full_collocation") p.method = flatquad::PlanningMethod::kFullCollocation;
   return p;
 }
@@ -235,14 +237,14 @@ int main(int argc, char** argv) {
   const int repetitions = smoke ? 1 : 5;
   const int scaled_repetitions = smoke ? 1 : 3;
 
-  for (const std::string method : {"ipopt", "ipopt_mumps", "nlopt", "full_collocation"}) {
+  for (const std::string method : {"ipopt", "ipopt_mumps", "ipopt_probing", "nlopt", "full_collocation"}) {
     configure(benchmark::RegisterBenchmark(("sim1/" + method + "/straight").c_str(),
                                            [method](benchmark::State& s) {
                                              run_plan(s, sim1(method), PlannerOptions{});
                                            }),
               repetitions);
   }
-  for (const std::string method : {"ipopt", "ipopt_mumps", "nlopt"}) {
+  for (const std::string method : {"ipopt", "ipopt_mumps", "ipopt_probing", "nlopt"}) {
     configure(benchmark::RegisterBenchmark(("sim1/" + method + "/warm").c_str(),
                                            [method](benchmark::State& s) { run_warm(s, sim1(method)); }),
               repetitions);

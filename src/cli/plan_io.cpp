@@ -356,6 +356,7 @@ void write_plan_summary(JsonWriter& j, const Scenario& scenario, const PlanResul
   j.key("solver").begin_object();
   j.key("requested").value(info.solver);
   j.key("name").value(r.solve.solver);
+  j.key("linear_solver").value(r.solve.linear_solver);
   j.key("status").value(nlp::to_string(r.solve.status));
   j.key("message").value(r.solve.message);
   j.key("iterations").value(r.solve.iterations);

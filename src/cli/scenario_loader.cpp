@@ -504,7 +504,7 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
   if (auto s = m.find("solver")) {
     const YamlMap sm = s->map({"name", "tolerance", "constraint_tolerance", "max_iterations",
                                "max_seconds", "print_level", "nlopt_algorithm", "derivative_test",
-                               "mu_strategy", "linear_solver"});
+                               "mu_strategy", "mu_oracle", "linear_solver"});
     if (auto n = sm.find("name")) p.solver.name = n->choice({"ipopt", "nlopt"});
     if (auto t = sm.find("tolerance")) p.solver.tolerance = t->positive();
     if (auto t = sm.find("constraint_tolerance")) p.solver.constraint_tolerance = t->positive();
@@ -518,6 +518,9 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
     }
     if (auto d = sm.find("derivative_test")) p.solver.derivative_test = d->boolean();
     if (auto mu = sm.find("mu_strategy")) p.solver.ipopt_mu_strategy = mu->choice({"adaptive", "monotone"});
+    if (auto mo = sm.find("mu_oracle")) {
+      p.solver.ipopt_mu_oracle = mo->choice({"quality-function", "probing", "loqo"});
+    }
     if (auto ls = sm.find("linear_solver")) {
       p.solver.ipopt_linear_solver = ls->choice({"auto", "dense", "mumps", "ma27", "ma57", "ma77",
                                                  "ma86", "ma97", "pardiso"});

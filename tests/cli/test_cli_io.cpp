@@ -245,7 +245,7 @@ TEST(ScenarioLoader, SampledIntegratorKey) {
   expect_input_error(text, "track.integrator.sampled_method", "dormand_prince");
 }
 
-TEST(ScenarioLoader, IpoptLinearSolverKey) {
+TEST(ScenarioLoader, IpoptLinearSolverAndMuOracleKeys) {
   const cli::Scenario d = cli::load_scenario_text(kMinimal, "minimal.yaml", {true, true});
   EXPECT_EQ(d.problem.solver.ipopt_linear_solver, "auto");
   for (const char* ls : {"auto", "dense", "mumps"}) {
@@ -257,6 +257,15 @@ TEST(ScenarioLoader, IpoptLinearSolverKey) {
   std::string text = kMinimal;
   text.replace(text.find("track:"), 0, "  solver: {linear_solver: lapack}\n");
   expect_input_error(text, "plan.solver.linear_solver", "dense");
+  // the barrier update oracle
+  EXPECT_EQ(d.problem.solver.ipopt_mu_oracle, "quality-function");
+  text = kMinimal;
+  text.replace(text.find("track:"), 0, "  solver: {mu_oracle: probing}\n");
+  EXPECT_EQ(cli::load_scenario_text(text, "x.yaml", {true, true}).problem.solver.ipopt_mu_oracle,
+            "probing");
+  text = kMinimal;
+  text.replace(text.find("track:"), 0, "  solver: {mu_oracle: mehrotra}\n");
+  expect_input_error(text, "plan.solver.mu_oracle", "quality-function");
 }
 
 // A cheap stand-in for the fuzzer: random byte edits, insertions, deletions and truncations of

@@ -422,6 +422,9 @@ TEST(DenseKktInIpopt, PlansThePaperScenarioAsMumpsDoes) {
   const PlanResult mumps = plan(sim1_with("mumps"));
   ASSERT_EQ(dense.status, PlanStatus::kVerified) << dense.message;
   ASSERT_EQ(mumps.status, PlanStatus::kVerified) << mumps.message;
+  EXPECT_EQ(dense.solve.linear_solver, "dense");
+  EXPECT_EQ(mumps.solve.linear_solver, "mumps");
+  EXPECT_EQ(plan(fqt::paper_simulation_1()).solve.linear_solver, "dense");  // auto
   // two independent linear solvers, the same Ipopt path: the same optimum and iterations
   EXPECT_NEAR(dense.objective, mumps.objective, 1e-7 * std::abs(mumps.objective));
   EXPECT_EQ(dense.total_iterations, mumps.total_iterations);

@@ -235,6 +235,23 @@ TEST(IpoptAdapter, WallClockLimitStopsTheSolve) {
   EXPECT_EQ(r.status, nlp::SolveStatus::kMaxTime) << r.message;
 }
 
+TEST(IpoptAdapter, OptionsReachIpoptAndRefusedOnesFailTheSolve) {
+  Disk disk;
+  nlp::SolverOptions o;
+  o.ipopt_mu_oracle = "probing";
+  const nlp::SolveResult ok = solve(disk, o);
+  EXPECT_EQ(ok.status, nlp::SolveStatus::kSuccess) << ok.message;
+  o.ipopt_mu_oracle = "mehrotra";  // not one of Ipopt's values
+  const nlp::SolveResult bad = solve(disk, o);
+  EXPECT_EQ(bad.status, nlp::SolveStatus::kInvalidProblem);
+  EXPECT_NE(bad.message.find("mu_oracle = mehrotra"), std::string::npos) << bad.message;
+  nlp::SolverOptions t;
+  t.tolerance = -1.0;  // Ipopt's tol must be positive
+  const nlp::SolveResult negative = solve(disk, t);
+  EXPECT_EQ(negative.status, nlp::SolveStatus::kInvalidProblem);
+  EXPECT_NE(negative.message.find("tol = "), std::string::npos) << negative.message;
+}
+
 TEST(Solve, UnknownBackendIsAnErrorWithTheExpectedNames) {
   Disk disk;
   nlp::SolverOptions o;

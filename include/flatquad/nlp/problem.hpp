@@ -110,6 +110,7 @@ struct SolverOptions {
   std::string nlopt_algorithm = "slsqp";  ///< "slsqp" | "auglag_lbfgs" | "mma" | "ccsaq"
   bool derivative_test = false;        ///< run Ipopt's second-order derivative checker
   std::string ipopt_mu_strategy = "adaptive";
+  std::string ipopt_mu_oracle = "quality-function";  ///< adaptive mu: "quality-function" | "probing" | "loqo"
   /// "auto" (dense for small KKT systems, else MUMPS) | "dense" (solvers/ipopt_dense_kkt.hpp) |
   /// "mumps" | an HSL solver ("ma27", "ma57", ... when Ipopt can load one)
   std::string ipopt_linear_solver = "auto";
@@ -120,6 +121,7 @@ struct SolverOptions {
 struct SolveResult {
   SolveStatus status = SolveStatus::kInternalError;
   std::string solver;           ///< "ipopt" / "nlopt:slsqp" ...
+  std::string linear_solver;    ///< Ipopt: the KKT solver used ("dense", "mumps", ...)
   std::string message;          ///< the solver's own words for its status
   Eigen::VectorXd x;            ///< final iterate
   Eigen::VectorXd multipliers;  ///< constraint multipliers lambda (size m; may be empty)

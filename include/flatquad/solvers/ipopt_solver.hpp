@@ -11,7 +11,7 @@
 //   max_cpu_time                              SolverOptions::max_seconds (wall clock is also
 //                                             enforced through intermediate_callback)
 //   print_level (0 = silent), sb = yes        no banner, no console journal unless print_level > 0
-//   mu_strategy                               SolverOptions::ipopt_mu_strategy
+//   mu_strategy, mu_oracle                    SolverOptions::ipopt_mu_strategy / _mu_oracle
 //   linear_solver                             SolverOptions::ipopt_linear_solver: "auto" resolves
 //                                             to "dense" (solvers/ipopt_dense_kkt.hpp, installed
 //                                             in Ipopt's MA27 slot) for small KKT systems, else
@@ -382,7 +382,12 @@ inline nlp::SolveResult solve_with_ipopt(nlp::Problem& problem, const nlp::Solve
   // Taken before the clock starts: waiting for another thread's solve counts neither towards
   // max_seconds nor towards result.seconds. Released after `app` (declared below) is destroyed.
   std::unique_lock<std::mutex> mumps_lock(detail::mumps_mutex(), std::defer_lock);
-  const std::string linear_solver = detail::ipopt_linear_solver_for(problem, options);
+  std::string linear_solver = "mumps";
+  try {
+    linear_solver = detail::ipopt_linear_solver_for(problem, options);
+  } catch (...) {  // (only bad_alloc can get here; MUMPS then, which needs no dense block)
+  }
+  result.linear_solver = linear_solver;
   if (linear_solver == "mumps") mumps_lock.lock();
   const auto start = std::chrono::steady_clock::now();
   try {
@@ -400,13 +405,30 @@ inline nlp::SolveResult solve_with_ipopt(nlp::Problem& problem, const nlp::Solve
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app =
         new Ipopt::IpoptApplication(options.print_level > 0, false);
     Ipopt::SmartPtr<Ipopt::OptionsList> o = app->Options();
-    o->SetNumericValue("tol", options.tolerance);
-    o->SetNumericValue("constr_viol_tol", options.constraint_tolerance);
-    o->SetIntegerValue("max_iter", options.max_iterations);
-    o->SetNumericValue("max_cpu_time", options.max_seconds);
-    o->SetIntegerValue("print_level", options.print_level > 0 ? options.print_level : 0);
-    o->SetStringValue("sb", "yes");
-    o->SetStringValue("mu_strategy", options.ipopt_mu_strategy);
+    // Ipopt checks each value against its registered options and refuses bad ones without
+    // failing Initialize(): the first refusal fails the solve, in words.
+    std::string refused;
+    const auto note = [&refused](bool accepted, const char* key, const std::string& value) {
+      if (!accepted && refused.empty()) refused = std::string(key) + " = " + value;
+    };
+    const auto set_string = [&](const char* key, const std::string& value) {
+      note(o->SetStringValue(key, value), key, value);
+    };
+    const auto set_number = [&](const char* key, double value) {
+      note(o->SetNumericValue(key, value), key, std::to_string(value));
+    };
+    const auto set_integer = [&](const char* key, int value) {
+      note(o->SetIntegerValue(key, value), key, std::to_string(value));
+    };
+    set_number("tol", options.tolerance);
+    set_number("constr_viol_tol", options.constraint_tolerance);
+    set_integer("max_iter", options.max_iterations);
+    if (options.max_seconds > 0.0) set_number("max_cpu_time", options.max_seconds);  // (0: the
+    // wall-clock check in intermediate_callback stops at once; Ipopt refuses 0)
+    set_integer("print_level", options.print_level > 0 ? options.print_level : 0);
+    set_string("sb", "yes");
+    set_string("mu_strategy", options.ipopt_mu_strategy);
+    set_string("mu_oracle", options.ipopt_mu_oracle);
     if (linear_solver == "dense") {
       const int order = detail::dense_kkt_order(problem);
       if (order > kMaxDenseKktOrder) {
@@ -417,24 +439,24 @@ inline nlp::SolveResult solve_with_ipopt(nlp::Problem& problem, const nlp::Solve
         return result;
       }
       install_dense_kkt_solver();
-      o->SetStringValue("linear_solver", "ma27");  // the slot the dense solver occupies
-      o->SetStringValue("linear_system_scaling", "none");
-      o->SetNumericValue("ma27_la_init_factor", 1.0);  // exactly what the analysis asks for
-      o->SetNumericValue("ma27_liw_init_factor", 1.0);
+      set_string("linear_solver", "ma27");  // the slot the dense solver occupies
+      set_string("linear_system_scaling", "none");
+      set_number("ma27_la_init_factor", 1.0);  // exactly what the analysis asks for
+      set_number("ma27_liw_init_factor", 1.0);
     } else {
-      o->SetStringValue("linear_solver", linear_solver);
+      set_string("linear_solver", linear_solver);
     }
-    o->SetStringValue("hessian_approximation", "exact");
-    o->SetStringValue("jac_c_constant", problem.equality_constraints_are_linear() ? "yes" : "no");
-    o->SetStringValue("jac_d_constant", problem.inequality_constraints_are_linear() ? "yes" : "no");
+    set_string("hessian_approximation", "exact");
+    set_string("jac_c_constant", problem.equality_constraints_are_linear() ? "yes" : "no");
+    set_string("jac_d_constant", problem.inequality_constraints_are_linear() ? "yes" : "no");
     if (multipliers) {
-      o->SetStringValue("warm_start_init_point", "yes");
-      o->SetNumericValue("warm_start_bound_push", 1e-9);
-      o->SetNumericValue("warm_start_bound_frac", 1e-9);
-      o->SetNumericValue("warm_start_slack_bound_push", 1e-9);
-      o->SetNumericValue("warm_start_slack_bound_frac", 1e-9);
-      o->SetNumericValue("warm_start_mult_bound_push", 1e-9);
-      o->SetNumericValue("mu_init", 1e-6);
+      set_string("warm_start_init_point", "yes");
+      set_number("warm_start_bound_push", 1e-9);
+      set_number("warm_start_bound_frac", 1e-9);
+      set_number("warm_start_slack_bound_push", 1e-9);
+      set_number("warm_start_slack_bound_frac", 1e-9);
+      set_number("warm_start_mult_bound_push", 1e-9);
+      set_number("mu_init", 1e-6);
     }
 #ifdef FLATQUAD_IPOPT_EXTRA_OPTIONS
     FLATQUAD_IPOPT_EXTRA_OPTIONS(o);  // benchmarks and experiments: more Ipopt options
@@ -444,6 +466,11 @@ inline nlp::SolveResult solve_with_ipopt(nlp::Problem& problem, const nlp::Solve
       o->SetStringValue("derivative_test", "second-order");
       journal = new detail::StringJournal("flatquad-derivative-test", Ipopt::J_WARNING);
       app->Jnlst()->AddJournal(Ipopt::GetRawPtr(journal));
+    }
+    if (!refused.empty()) {
+      result.status = nlp::SolveStatus::kInvalidProblem;
+      result.message = "Ipopt: option refused: " + refused;
+      return result;
     }
     std::istringstream no_options_file;
     Ipopt::ApplicationReturnStatus status = app->Initialize(no_options_file);
