@@ -418,6 +418,7 @@ PlanningProblem sim1_with(const std::string& linear_solver) {
 }
 
 TEST(DenseKktInIpopt, PlansThePaperScenarioAsMumpsDoes) {
+  if (!kDenseKktAvailable) GTEST_SKIP() << "this Ipopt has no linear-solver loader";
   const PlanResult dense = plan(sim1_with("dense"));
   const PlanResult mumps = plan(sim1_with("mumps"));
   ASSERT_EQ(dense.status, PlanStatus::kVerified) << dense.message;
@@ -476,6 +477,7 @@ struct Equalities : nlp::Problem {
 };
 
 TEST(DenseKktInIpopt, AutoChoosesByTheSizeOfTheDensePart) {
+  if (!kDenseKktAvailable) GTEST_SKIP() << "this Ipopt has no linear-solver loader";
   const PlanningProblem p = fqt::paper_simulation_1();
   FlatPlanningNlp sim1(p, {}, FlatNlpOptions{});
   nlp::SolverOptions o;
@@ -499,6 +501,7 @@ TEST(DenseKktInIpopt, AutoChoosesByTheSizeOfTheDensePart) {
 }
 
 TEST(DenseKktInIpopt, ParallelSolvesNeedNoLockAndAgree) {
+  if (!kDenseKktAvailable) GTEST_SKIP() << "this Ipopt has no linear-solver loader";
   PlanResult serial = plan(sim1_with("dense"));
   ASSERT_EQ(serial.status, PlanStatus::kVerified);
   PlanResult a, b;
@@ -514,6 +517,7 @@ TEST(DenseKktInIpopt, ParallelSolvesNeedNoLockAndAgree) {
 }
 
 TEST(DenseKktInIpopt, RefusesADensePartAboveItsLimit) {
+  if (!kDenseKktAvailable) GTEST_SKIP() << "this Ipopt has no linear-solver loader";
   // Equality rows alone above the limit: refused before Ipopt starts, with the numbers.
   Equalities problem(kMaxDenseKktOrder / 2 + 1);
   nlp::SolverOptions o;

@@ -58,10 +58,22 @@
 #include <mutex>
 #include <utility>
 
+// Ipopt 3.11-3.13 install HSLLoader.h with their linear-solver loader; without it (other builds
+// of Ipopt) the dense solver is compiled but cannot be installed, and "auto" means MUMPS.
+#if defined(__has_include)
+#if __has_include(<HSLLoader.h>)
+#define FLATQUAD_HAVE_IPOPT_LOADER 1
+#endif
+#endif
+#ifndef FLATQUAD_HAVE_IPOPT_LOADER
+#define FLATQUAD_HAVE_IPOPT_LOADER 0
+#endif
+#if FLATQUAD_HAVE_IPOPT_LOADER
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wunused-parameter"
 #include <HSLLoader.h>
 #pragma GCC diagnostic pop
+#endif
 
 extern "C" {
 // LAPACK (Fortran; the trailing size_t is the hidden length of the CHARACTER argument).
@@ -502,13 +514,22 @@ inline void ma27cd(int* N, double* A, int* /*LA*/, int* IW, int* /*LIW*/, double
 
 }  // namespace dense_kkt
 
-/// Makes Ipopt's `linear_solver = ma27` use the solver above, for the whole process.
-/// Idempotent and thread-safe; solve_with_ipopt calls it when the dense solver is chosen.
-inline void install_dense_kkt_solver() {
+/// True when this Ipopt lets the dense solver in (it has the linear-solver loader).
+inline constexpr bool kDenseKktAvailable = FLATQUAD_HAVE_IPOPT_LOADER != 0;
+
+/// Makes Ipopt's `linear_solver = ma27` use the solver above, for the whole process. Returns
+/// kDenseKktAvailable. Idempotent and thread-safe; solve_with_ipopt calls it when the dense
+/// solver is chosen.
+inline bool install_dense_kkt_solver() {
+#if FLATQUAD_HAVE_IPOPT_LOADER
   static std::once_flag once;
   std::call_once(once, [] {
     LSL_setMA27(&dense_kkt::ma27ad, &dense_kkt::ma27bd, &dense_kkt::ma27cd, &dense_kkt::ma27id);
   });
+  return true;
+#else
+  return false;
+#endif
 }
 
 }  // namespace flatquad

@@ -368,7 +368,7 @@ inline int dense_kkt_order(const nlp::Problem& problem) {
 inline std::string ipopt_linear_solver_for(const nlp::Problem& problem,
                                            const nlp::SolverOptions& options) {
   if (options.ipopt_linear_solver != "auto") return options.ipopt_linear_solver;
-  return dense_kkt_order(problem) <= kAutoDenseKktOrder ? "dense" : "mumps";
+  return kDenseKktAvailable && dense_kkt_order(problem) <= kAutoDenseKktOrder ? "dense" : "mumps";
 }
 
 }  // namespace detail
@@ -438,7 +438,12 @@ inline nlp::SolveResult solve_with_ipopt(nlp::Problem& problem, const nlp::Solve
                          " of " + std::to_string(kMaxDenseKktOrder) + " (use \"mumps\" or \"auto\")";
         return result;
       }
-      install_dense_kkt_solver();
+      if (!install_dense_kkt_solver()) {
+        result.status = nlp::SolveStatus::kInvalidProblem;
+        result.message = "Ipopt: linear solver \"dense\" is not available with this Ipopt (no "
+                         "linear-solver loader, HSLLoader.h); use \"mumps\" or \"auto\"";
+        return result;
+      }
       set_string("linear_solver", "ma27");  // the slot the dense solver occupies
       set_string("linear_system_scaling", "none");
       set_number("ma27_la_init_factor", 1.0);  // exactly what the analysis asks for
