@@ -12,7 +12,6 @@
 #include <gtest/gtest.h>
 
 #include "allocation_counter.hpp"
-#include "flatquad/planning/flat_planning_nlp.hpp"
 #include "flatquad/planning/planner.hpp"
 #include "flatquad/solvers/ipopt_dense_kkt.hpp"
 #include "flatquad/solvers/ipopt_solver.hpp"
@@ -271,7 +270,7 @@ TEST(DenseKkt, SolvesGeneralSparseSymmetricMatrices) {
         if (edge(rng)) K(i, j) = K(j, i) = g(rng), S(i, j) = 1;
       }
     }
-    if (std::abs(K.determinant()) < 1e-6) continue;  // singular by chance: see the next test
+    if (std::abs(K.fullPivLu().determinant()) < 1e-6) continue;  // singular by chance: see the next test
     const Triplets t = from_dense(K, S, rng);
     Ma27Driver drv(t);
     ASSERT_EQ(drv.ad_flag, 0);
@@ -368,7 +367,7 @@ TEST(DenseKkt, AsksForMoreWorkspaceWhenAPairJoinsTheDensePart) {
   K(3, 0) = K(0, 3) = 1.0, K(3, 1) = K(1, 3) = -1.0;
   // the pair's block [1 2; 2 4] is singular and its 1x1 pivot too small (|1| < |2|)
   K(2, 2) = 1.0, K(2, 3) = K(3, 2) = 2.0, K(3, 3) = 4.0;
-  ASSERT_GT(std::abs(K.determinant()), 1e-3);
+  ASSERT_GT(std::abs(K.fullPivLu().determinant()), 1e-3);
   for (int i = 0; i < 4; ++i) S(i, i) = 1;
   S(1, 0) = S(3, 0) = S(3, 1) = S(3, 2) = 1;
   std::mt19937 rng(1);
@@ -478,18 +477,16 @@ struct Equalities : nlp::Problem {
 
 TEST(DenseKktInIpopt, AutoChoosesByTheSizeOfTheDensePart) {
   if (!kDenseKktAvailable) GTEST_SKIP() << "this Ipopt has no linear-solver loader";
-  const PlanningProblem p = fqt::paper_simulation_1();
-  FlatPlanningNlp sim1(p, {}, FlatNlpOptions{});
+  // (the paper's problem, 16 free variables and no equality rows, plans with "dense" by
+  // default: PlansThePaperScenarioAsMumpsDoes)
   nlp::SolverOptions o;
   EXPECT_EQ(o.ipopt_linear_solver, "auto");  // the default
-  EXPECT_EQ(detail::dense_kkt_order(sim1), 16);  // 16 free control points, no equality rows
-  EXPECT_EQ(detail::ipopt_linear_solver_for(sim1, o), "dense");
   Equalities small(kAutoDenseKktOrder / 2), large(kAutoDenseKktOrder / 2 + 1);
   EXPECT_EQ(detail::dense_kkt_order(small), kAutoDenseKktOrder);
   EXPECT_EQ(detail::ipopt_linear_solver_for(small, o), "dense");
   EXPECT_EQ(detail::ipopt_linear_solver_for(large, o), "mumps");
   o.ipopt_linear_solver = "mumps";
-  EXPECT_EQ(detail::ipopt_linear_solver_for(sim1, o), "mumps");
+  EXPECT_EQ(detail::ipopt_linear_solver_for(small, o), "mumps");
   // both choices solve both problems to the same point
   for (const char* ls : {"dense", "mumps"}) {
     o.ipopt_linear_solver = ls;
