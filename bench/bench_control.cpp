@@ -295,6 +295,24 @@ BENCHMARK(BM_TrajectoryJetPerAxis)->Iterations(1)->Unit(benchmark::kMillisecond)
 
 // ---- controller steps -------------------------------------------------------------------------
 
+/// The latency loop both step benchmarks share: `call(k)` is one controller step at tick k.
+template <class Call>
+void measure_steps(benchmark::State& state, const Variant& v, std::size_t n, Call&& call) {
+  const int calls = latency_calls();
+  long failed = 0;
+  Paired l;
+  for (auto _ : state) {
+    l = time_against_jet(calls, [&](int i) {
+      const ControlOutput o = call(static_cast<std::size_t>(i) % n);
+      failed += o.status != ControlStatus::kOk;
+      benchmark::DoNotOptimize(o.u);
+    });
+  }
+  report(state, l, calls);
+  state.counters["failed_steps"] = static_cast<double>(failed);
+  state.SetLabel(v.name);
+}
+
 /// The control law alone on precomputed reference jets (arg: index into kVariants).
 void BM_Step(benchmark::State& state) {
   const Variant& v = kVariants[static_cast<std::size_t>(state.range(0))];
@@ -304,21 +322,7 @@ void BM_Step(benchmark::State& state) {
   const std::vector<State> X = measured_states(s.reference, times);
   std::vector<ReferenceJet> jets;
   for (double t : times) jets.push_back(flat_trajectory_jet(s.reference, t, 6));
-  const std::size_t n = times.size();
-  const int calls = latency_calls();
-  long failed = 0;
-  Paired l;
-  for (auto _ : state) {
-    l = time_against_jet(calls, [&](int i) {
-      const std::size_t k = static_cast<std::size_t>(i) % n;
-      const ControlOutput o = controller(jets[k], X[k]);
-      failed += o.status != ControlStatus::kOk;
-      benchmark::DoNotOptimize(o.u);
-    });
-  }
-  report(state, l, calls);
-  state.counters["failed_steps"] = static_cast<double>(failed);
-  state.SetLabel(v.name);
+  measure_steps(state, v, times.size(), [&](std::size_t k) { return controller(jets[k], X[k]); });
 }
 BENCHMARK(BM_Step)
     ->DenseRange(0, kVariants.size() - 1)
@@ -332,21 +336,7 @@ void BM_TrackerStep(benchmark::State& state) {
   const TrajectoryTracker<> tracker(s.reference, make_controller(s, v));
   const std::vector<double> times = tick_times(s.reference);
   const std::vector<State> X = measured_states(s.reference, times);
-  const std::size_t n = times.size();
-  const int calls = latency_calls();
-  long failed = 0;
-  Paired l;
-  for (auto _ : state) {
-    l = time_against_jet(calls, [&](int i) {
-      const std::size_t k = static_cast<std::size_t>(i) % n;
-      const ControlOutput o = tracker(times[k], X[k]);
-      failed += o.status != ControlStatus::kOk;
-      benchmark::DoNotOptimize(o.u);
-    });
-  }
-  report(state, l, calls);
-  state.counters["failed_steps"] = static_cast<double>(failed);
-  state.SetLabel(v.name);
+  measure_steps(state, v, times.size(), [&](std::size_t k) { return tracker(times[k], X[k]); });
 }
 BENCHMARK(BM_TrackerStep)
     ->DenseRange(0, kVariants.size() - 1)
