@@ -10,109 +10,24 @@
 #include <stdexcept>
 #include <string>
 
+#include "disk_problem.hpp"
 #include "flatquad/solvers/solve.hpp"
 
 namespace {
 
 using namespace flatquad;
 
-enum class Callback { kObjective, kGradient, kConstraints, kJacobian, kHessian };
-enum class Fault { kNone, kNaN, kInfinity, kReturnFalse, kThrowStd, kThrowInt };
+using flatquad::testing::Callback;
+using flatquad::testing::Fault;
+using flatquad::testing::name;
 
-const char* name(Callback c) {
-  switch (c) {
-    case Callback::kObjective: return "objective";
-    case Callback::kGradient: return "gradient";
-    case Callback::kConstraints: return "constraints";
-    case Callback::kJacobian: return "jacobian";
-    case Callback::kHessian: return "hessian";
-  }
-  return "?";
+/// The disk-and-line problem with one fault: from call `from` on of `callback`, it fails by
+/// `fault` (tests/support/disk_problem.hpp).
+flatquad::testing::DiskProblem probe(Callback callback, Fault fault, int from) {
+  flatquad::testing::DiskProblem p(true);
+  p.inject(callback, fault, from);
+  return p;
 }
-const char* name(Fault f) {
-  switch (f) {
-    case Fault::kNone: return "none";
-    case Fault::kNaN: return "NaN";
-    case Fault::kInfinity: return "inf";
-    case Fault::kReturnFalse: return "false";
-    case Fault::kThrowStd: return "std::exception";
-    case Fault::kThrowInt: return "int";
-  }
-  return "?";
-}
-
-/// minimize (x0 - 1)^2 + (x1 - 2)^2  s.t.  x0^2 + x1^2 <= 1,  x1 - x0 = 0.5.
-/// Optimum: on the circle and the line, x0 = (sqrt(7) - 1) / 4, x1 = x0 + 0.5.
-/// From call `from` on (counting calls of the chosen callback only), `callback` fails by `fault`.
-class Probe : public nlp::Problem {
- public:
-  Probe(Callback callback, Fault fault, int from) : callback_(callback), fault_(fault), from_(from) {}
-
-  bool fault_triggered() const { return triggered_; }
-
-  int num_variables() const override { return 2; }
-  int num_constraints() const override { return 2; }
-  void bounds(double* xl, double* xu, double* gl, double* gu) const override {
-    xl[0] = xl[1] = -10.0;
-    xu[0] = xu[1] = 10.0;
-    gl[0] = -nlp::kInfinity;
-    gu[0] = 1.0;
-    gl[1] = gu[1] = 0.5;
-  }
-  void initial_point(double* x) const override { x[0] = x[1] = 0.1; }
-  const nlp::Sparsity& jacobian_sparsity() const override { return jacobian_; }
-  const nlp::Sparsity& hessian_sparsity() const override { return hessian_; }
-
-  bool objective(const double* x, bool, double* f) override {
-    *f = (x[0] - 1) * (x[0] - 1) + (x[1] - 2) * (x[1] - 2);
-    return outcome(Callback::kObjective, f, 1);
-  }
-  bool gradient(const double* x, bool, double* g) override {
-    g[0] = 2 * (x[0] - 1);
-    g[1] = 2 * (x[1] - 2);
-    return outcome(Callback::kGradient, g, 2);
-  }
-  bool constraints(const double* x, bool, double* g) override {
-    g[0] = x[0] * x[0] + x[1] * x[1];
-    g[1] = x[1] - x[0];
-    return outcome(Callback::kConstraints, g, 2);
-  }
-  bool jacobian(const double* x, bool, double* v) override {
-    v[0] = 2 * x[0];
-    v[1] = 2 * x[1];
-    v[2] = -1.0;
-    v[3] = 1.0;
-    return outcome(Callback::kJacobian, v, 4);
-  }
-  bool hessian(const double*, bool, double sigma, const double* lambda, double* v) override {
-    v[0] = 2 * sigma + 2 * lambda[0];
-    v[1] = 2 * sigma + 2 * lambda[0];
-    return outcome(Callback::kHessian, v, 2);
-  }
-
- private:
-  bool outcome(Callback c, double* values, int size) {
-    if (c != callback_ || fault_ == Fault::kNone || ++calls_ < from_) return true;
-    triggered_ = true;
-    switch (fault_) {
-      case Fault::kNaN: values[size - 1] = std::numeric_limits<double>::quiet_NaN(); return true;
-      case Fault::kInfinity: values[0] = std::numeric_limits<double>::infinity(); return true;
-      case Fault::kReturnFalse: return false;
-      case Fault::kThrowStd: throw std::runtime_error("injected fault in the " + std::string(name(c)));
-      case Fault::kThrowInt: throw 42;
-      case Fault::kNone: break;
-    }
-    return true;
-  }
-
-  Callback callback_;
-  Fault fault_;
-  int from_;
-  int calls_ = 0;
-  bool triggered_ = false;
-  nlp::Sparsity jacobian_{{0, 0, 1, 1}, {0, 1, 0, 1}};
-  nlp::Sparsity hessian_{{0, 1}, {0, 1}};
-};
 
 nlp::SolverOptions backend(const std::string& solver, const std::string& algorithm = "slsqp") {
   nlp::SolverOptions o;
@@ -137,7 +52,7 @@ TEST(SolverFailures, TheProbeSolvesWhenNothingFails) {
   const double x0 = (std::sqrt(7.0) - 1.0) / 4.0;
   for (const auto& o : backends()) {
     SCOPED_TRACE(label(o));
-    Probe p(Callback::kObjective, Fault::kNone, 1);
+    flatquad::testing::DiskProblem p = probe(Callback::kObjective, Fault::kNone, 1);
     const nlp::SolveResult r = solve(p, o);
     ASSERT_TRUE(nlp::succeeded(r.status)) << r.message;
     EXPECT_NEAR(r.x[0], x0, 1e-5);
@@ -156,7 +71,7 @@ TEST(SolverFailures, EveryFaultInEveryCallbackIsAFailureInWordsAndNeverEscapes) 
           SCOPED_TRACE(label(o) + ", " + name(c) + " fails by " + name(f) + " from call " +
                        std::to_string(from));
           ++cases;
-          Probe p(c, f, from);
+          flatquad::testing::DiskProblem p = probe(c, f, from);
           nlp::SolveResult r;
           ASSERT_NO_THROW(r = solve(p, o));
           if (!p.fault_triggered()) continue;  // e.g. SLSQP never asks for the Hessian

@@ -12,6 +12,7 @@
 #include "flatquad/planning/initial_guess.hpp"
 #include "flatquad/solvers/ipopt_solver.hpp"
 #include "flatquad/solvers/solve.hpp"
+#include "disk_problem.hpp"
 #include "paper_scenarios.hpp"
 #include "planning_test_helpers.hpp"
 
@@ -127,56 +128,7 @@ TEST(IpoptDerivativeTest, DetectsAWrongHessian) {
   EXPECT_GT(v.flagged, 0);
 }
 
-// minimize (x0 - 1)^2 + (x1 - 2)^2 subject to x0^2 + x1^2 <= 1: the optimum is (1, 2)/sqrt(5)
-// with multiplier sqrt(5) - 1 (KKT: 2 (x - c) + 2 lambda x = 0).
-class Disk final : public nlp::Problem {
- public:
-  int num_variables() const override { return 2; }
-  int num_constraints() const override { return 1; }
-  void bounds(double* xl, double* xu, double* gl, double* gu) const override {
-    xl[0] = xl[1] = -10.0;
-    xu[0] = xu[1] = 10.0;
-    gl[0] = -nlp::kInfinity;
-    gu[0] = 1.0;
-  }
-  void initial_point(double* x) const override { x[0] = x[1] = 0.0; }
-  const nlp::Sparsity& jacobian_sparsity() const override { return jac_; }
-  const nlp::Sparsity& hessian_sparsity() const override { return hes_; }
-  bool objective(const double* x, bool, double* f) override {
-    if (throw_in_objective) throw std::runtime_error("boom");
-    if (nan_in_objective) {
-      *f = std::nan("");
-      return false;
-    }
-    *f = (x[0] - 1) * (x[0] - 1) + (x[1] - 2) * (x[1] - 2);
-    return true;
-  }
-  bool gradient(const double* x, bool, double* g) override {
-    g[0] = 2 * (x[0] - 1);
-    g[1] = 2 * (x[1] - 2);
-    return true;
-  }
-  bool constraints(const double* x, bool, double* g) override {
-    g[0] = x[0] * x[0] + x[1] * x[1];
-    return true;
-  }
-  bool jacobian(const double* x, bool, double* v) override {
-    v[0] = 2 * x[0];
-    v[1] = 2 * x[1];
-    return true;
-  }
-  bool hessian(const double*, bool, double s, const double* l, double* v) override {
-    v[0] = 2 * s + 2 * l[0];
-    v[1] = 2 * s + 2 * l[0];
-    return true;
-  }
-  bool throw_in_objective = false;
-  bool nan_in_objective = false;
-
- private:
-  nlp::Sparsity jac_{{0, 0}, {0, 1}};
-  nlp::Sparsity hes_{{0, 1}, {0, 1}};
-};
+using Disk = fqt::DiskProblem;  // the optimum is (1, 2) / sqrt(5), multiplier sqrt(5) - 1
 
 TEST(IpoptAdapter, RecoversTheKktPointOfASmallProblem) {
   Disk disk;
@@ -214,15 +166,15 @@ TEST(IpoptAdapter, IterationLimitIsReportedInIpoptsWords) {
 
 TEST(IpoptAdapter, ExceptionsInCallbacksAreCaughtAndReported) {
   Disk disk;
-  disk.throw_in_objective = true;
+  disk.inject(fqt::Callback::kObjective, fqt::Fault::kThrowStd);
   const nlp::SolveResult r = solve(disk, nlp::SolverOptions{});
   EXPECT_FALSE(nlp::succeeded(r.status));
-  EXPECT_NE(r.message.find("boom"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("injected fault in the objective"), std::string::npos) << r.message;
 }
 
 TEST(IpoptAdapter, NonFiniteValuesFailTheSolve) {
   Disk disk;
-  disk.nan_in_objective = true;
+  disk.inject(fqt::Callback::kObjective, fqt::Fault::kNaN);  // NaN, returned as valid
   const nlp::SolveResult r = solve(disk, nlp::SolverOptions{});
   EXPECT_FALSE(nlp::succeeded(r.status)) << r.message;
 }
