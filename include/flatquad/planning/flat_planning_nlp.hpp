@@ -1020,14 +1020,18 @@ class FlatPlanningNlp final : public nlp::Problem {
     };
     const double* C = term_coefs_.data() + t.coef_begin;
     const int K = t.entries.count, L = t.var_count;
-    // M = C H_ee (L x K)
+    // M = C H_ee (L x K). C is sparse: an entry (axis, order) depends on the variables of its
+    // axis only, so about two thirds of C are zeros, skipped here and below (same sums, in the
+    // same order, without their zero terms).
     double* M = scratch_.data();
     if (!t.entries.linear) {
       for (int v = 0; v < L; ++v) {
-        for (int i2 = 0; i2 < K; ++i2) {
-          double s = 0.0;
-          for (int i = 0; i < K; ++i) s += C[v * K + i] * H(i, i2);
-          M[v * K + i2] = s;
+        double* Mv = M + v * K;
+        for (int i2 = 0; i2 < K; ++i2) Mv[i2] = 0.0;
+        for (int i = 0; i < K; ++i) {
+          const double c = C[v * K + i];
+          if (c == 0.0) continue;
+          for (int i2 = 0; i2 < K; ++i2) Mv[i2] += c * H(i, i2);
         }
       }
     }
@@ -1039,7 +1043,10 @@ class FlatPlanningNlp final : public nlp::Problem {
       const int v = pairs[p].first, w = pairs[p].second;
       double s = 0.0;
       if (v >= 0) {
-        for (int i = 0; i < K; ++i) s += M[v * K + i] * C[w * K + i];
+        for (int i = 0; i < K; ++i) {
+          const double c = C[w * K + i];
+          if (c != 0.0) s += M[v * K + i] * c;
+        }
       } else if (w >= 0) {
         for (int i = 0; i < K; ++i) s += H(iT, i) * C[w * K + i];
       } else {
