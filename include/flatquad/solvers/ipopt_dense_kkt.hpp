@@ -90,7 +90,7 @@ inline constexpr int kMaxDenseKktOrder = 4000;
 /// SolverOptions::ipopt_linear_solver = "auto" uses the dense solver when the predicted order of
 /// S (free variables + equality rows) is at most this, MUMPS otherwise. Measured crossover
 /// (bench_planner intervals_dense/N against intervals_mumps/N, banded multi-interval problems):
-/// dense 1.3x faster at 139 free variables, MUMPS 1.1x faster at 283.
+/// dense 1.3x faster at 139 free variables, MUMPS 1.1-1.2x faster at 283.
 inline constexpr int kAutoDenseKktOrder = 200;
 
 namespace dense_kkt {
