@@ -10,6 +10,9 @@
 
 #include <array>
 #include <cmath>
+#include <type_traits>
+
+#include "flatquad/autodiff/dual_arithmetic.hpp"
 
 namespace flatquad::autodiff {
 
@@ -69,6 +72,10 @@ struct Dual1 {
   }
 };
 
+/// Dual1 takes the shared operators of dual_arithmetic.hpp.
+template <int N>
+struct is_dual<Dual1<N>> : std::true_type {};
+
 template <int N>
 double value_of(const Dual1<N>& x) {
   return x.v;
@@ -85,64 +92,10 @@ Dual1<N> chain1(const Dual1<N>& a, double f0, double d1) {
 }  // namespace detail
 
 template <int N>
-Dual1<N> operator+(Dual1<N> a, const Dual1<N>& b) {
-  return a += b;
-}
-template <int N>
-Dual1<N> operator-(Dual1<N> a, const Dual1<N>& b) {
-  return a -= b;
-}
-template <int N>
-Dual1<N> operator*(Dual1<N> a, const Dual1<N>& b) {
-  return a *= b;
-}
-template <int N>
-Dual1<N> operator/(Dual1<N> a, const Dual1<N>& b) {
-  return a /= b;
-}
-template <int N>
-Dual1<N> operator+(Dual1<N> a, double c) {
-  return a += c;
-}
-template <int N>
-Dual1<N> operator+(double c, Dual1<N> a) {
-  return a += c;
-}
-template <int N>
-Dual1<N> operator-(Dual1<N> a, double c) {
-  return a -= c;
-}
-template <int N>
-Dual1<N> operator-(double c, const Dual1<N>& a) {
-  Dual1<N> r = -a;
-  return r += c;
-}
-template <int N>
-Dual1<N> operator*(Dual1<N> a, double c) {
-  return a *= c;
-}
-template <int N>
-Dual1<N> operator*(double c, Dual1<N> a) {
-  return a *= c;
-}
-template <int N>
-Dual1<N> operator/(Dual1<N> a, double c) {
-  return a /= c;
-}
-template <int N>
 Dual1<N> operator/(double c, const Dual1<N>& a) {
   const double inv = 1.0 / a.v;
   return detail::chain1(a, c * inv, -c * inv * inv);
 }
-template <int N>
-Dual1<N> operator-(const Dual1<N>& a) {
-  return detail::chain1(a, -a.v, -1.0);
-}
-template <int N>
-Dual1<N> operator+(const Dual1<N>& a) {
-  return a;
-}
-
 template <int N>
 Dual1<N> sqrt(const Dual1<N>& a) {
   const double s = std::sqrt(a.v);

@@ -13,6 +13,9 @@
 
 #include <array>
 #include <cmath>
+#include <type_traits>
+
+#include "flatquad/autodiff/dual_arithmetic.hpp"
 
 namespace flatquad::autodiff {
 
@@ -72,6 +75,10 @@ struct Dual2 {
   Dual2& operator/=(const Dual2& o);
 };
 
+/// Dual2 takes the shared operators of dual_arithmetic.hpp.
+template <int N>
+struct is_dual<Dual2<N>> : std::true_type {};
+
 /// Value of a double or a Dual2, for branches in code templated on the scalar type.
 inline double value_of(double x) { return x; }
 template <int N>
@@ -128,77 +135,9 @@ Dual2<N>& Dual2<N>::operator/=(const Dual2<N>& o) {
 }
 
 template <int N>
-Dual2<N> operator-(const Dual2<N>& a) {
-  Dual2<N> r = a;
-  r *= -1.0;
-  return r;
-}
-template <int N>
-Dual2<N> operator+(Dual2<N> a, const Dual2<N>& b) {
-  return a += b;
-}
-template <int N>
-Dual2<N> operator-(Dual2<N> a, const Dual2<N>& b) {
-  return a -= b;
-}
-template <int N>
-Dual2<N> operator*(Dual2<N> a, const Dual2<N>& b) {
-  return a *= b;
-}
-template <int N>
-Dual2<N> operator/(Dual2<N> a, const Dual2<N>& b) {
-  return a /= b;
-}
-template <int N>
-Dual2<N> operator+(Dual2<N> a, double c) {
-  return a += c;
-}
-template <int N>
-Dual2<N> operator+(double c, Dual2<N> a) {
-  return a += c;
-}
-template <int N>
-Dual2<N> operator-(Dual2<N> a, double c) {
-  return a -= c;
-}
-template <int N>
-Dual2<N> operator-(double c, const Dual2<N>& a) {
-  Dual2<N> r = -a;
-  return r += c;
-}
-template <int N>
-Dual2<N> operator*(Dual2<N> a, double c) {
-  return a *= c;
-}
-template <int N>
-Dual2<N> operator*(double c, Dual2<N> a) {
-  return a *= c;
-}
-template <int N>
-Dual2<N> operator/(Dual2<N> a, double c) {
-  return a /= c;
-}
-template <int N>
 Dual2<N> operator/(double c, const Dual2<N>& a) {
   const double inv = 1.0 / a.v;
   return detail::chain(a, c * inv, -c * inv * inv, 2.0 * c * inv * inv * inv);
-}
-
-template <int N>
-bool operator<(const Dual2<N>& a, const Dual2<N>& b) {
-  return a.v < b.v;
-}
-template <int N>
-bool operator>(const Dual2<N>& a, const Dual2<N>& b) {
-  return a.v > b.v;
-}
-template <int N>
-bool operator<(const Dual2<N>& a, double b) {
-  return a.v < b;
-}
-template <int N>
-bool operator>(const Dual2<N>& a, double b) {
-  return a.v > b;
 }
 
 template <int N>
