@@ -17,8 +17,13 @@ SimulationResult run_tracking(const TrackSpec& track, ControllerKind kind,
   } else {
     plant.disturbance = {};
   }
-  const TrajectoryTracker<FlatTrajectory> tracker(
-      reference, FlatnessController(kind, vehicle, track.controller));
+  FlatnessController controller(kind, vehicle, track.controller);
+  if (controller.observer()) {
+    const ObserverTracker<FlatTrajectory> tracker(reference, std::move(controller),
+                                                  DisturbanceObserver(vehicle, track.observer));
+    return simulate_closed_loop(tracker, plant, track.simulation);
+  }
+  const TrajectoryTracker<FlatTrajectory> tracker(reference, std::move(controller));
   return simulate_closed_loop(tracker, plant, track.simulation);
 }
 

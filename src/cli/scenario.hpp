@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "flatquad/control/controller_options.hpp"
+#include "flatquad/control/disturbance_observer.hpp"
 #include "flatquad/planning/planning_problem.hpp"
 #include "flatquad/simulation/plant_options.hpp"
 
@@ -23,6 +24,11 @@ struct TrackSpec {
                                           ControllerKind::kRobustFeedback,
                                           ControllerKind::kRobustFeedforward};
   ControllerOptions controller;
+  /// `track.observer`: the disturbance observer of fb_dob and ff_dob.
+  ObserverOptions observer;
+  /// `track.fail_on_collision`: a flown path that enters a nominal obstacle makes
+  /// flatquad-track exit with 1 (it is always reported as the status `collided`).
+  bool fail_on_collision = false;
   /// Plant. `plant.disturbance` is left empty: each run builds its own DisturbanceFunction from
   /// `disturbance_expressions` (so runs can proceed in parallel).
   PlantOptions plant;

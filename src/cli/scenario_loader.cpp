@@ -568,11 +568,11 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
 
 // ---- track -------------------------------------------------------------------------------------
 
-// Gains (K_i1, ..., K_iN) from poles given as numbers (real) or [re, im] pairs (a conjugate pair).
-template <std::size_t N>
-std::array<double, N> gains_from_poles(const YamlValue& v) {
+// Poles given as numbers (real) or [re, im] pairs (a conjugate pair), at most max_items entries;
+// each in the open left half plane.
+std::vector<std::complex<double>> pole_list(const YamlValue& v, std::size_t max_items) {
   std::vector<std::complex<double>> poles;
-  for (const auto& item : v.items(1, N)) {
+  for (const auto& item : v.items(1, max_items)) {
     if (item.is_sequence()) {
       const Eigen::Vector2d ri = item.numbers(2);
       if (!(ri[0] < 0.0)) item.expected("a pole pair [re, im] with re < 0 (Hurwitz)");
@@ -585,6 +585,13 @@ std::array<double, N> gains_from_poles(const YamlValue& v) {
       poles.emplace_back(re, 0.0);
     }
   }
+  return poles;
+}
+
+// Gains (K_i1, ..., K_iN) from poles given as numbers (real) or [re, im] pairs (a conjugate pair).
+template <std::size_t N>
+std::array<double, N> gains_from_poles(const YamlValue& v) {
+  const std::vector<std::complex<double>> poles = pole_list(v, N);
   if (poles.size() != N) {
     v.expected(std::to_string(N) + " poles (numbers for real poles, [re, im] for a conjugate pair)");
   }
@@ -721,19 +728,76 @@ void load_integrator(const YamlValue& v, TrackSpec* t) {
   if (auto d = m.find("duration")) t->simulation.duration = d->positive();
 }
 
+// One observer design: {bandwidth: w} or {poles: [...]}, with an optional order (the number of
+// poles is order + 1; given poles fix the order when it is absent).
+ObserverChannelOptions load_observer_channel(const YamlValue& v, ObserverChannelOptions o) {
+  const YamlMap m = v.map({"bandwidth", "poles", "order"});
+  m.exclusive("bandwidth", "poles");
+  if (auto order = m.find("order")) o.order = static_cast<int>(order->integer(1, kMaxObserverOrder));
+  if (auto b = m.find("bandwidth")) {
+    o.bandwidth = b->positive();
+    o.poles_given = false;
+  }
+  if (auto p = m.find("poles")) {
+    const std::vector<std::complex<double>> poles = pole_list(*p, kMaxObserverChannelStates);
+    const std::size_t n = poles.size();
+    if (m.find("order")) {
+      if (n != static_cast<std::size_t>(o.order) + 1) {
+        p->expected(std::to_string(o.order + 1) + " poles for order " + std::to_string(o.order) +
+                    " (order + 1; numbers for real poles, [re, im] for a conjugate pair), got " +
+                    std::to_string(n));
+      }
+    } else if (n < 2 || n > static_cast<std::size_t>(kMaxObserverChannelStates)) {
+      p->expected("2 to " + std::to_string(kMaxObserverChannelStates) +
+                  " poles (order + 1 for an order in [1, " + std::to_string(kMaxObserverOrder) +
+                  "]), got " + std::to_string(n));
+    } else {
+      o.order = static_cast<int>(n) - 1;
+    }
+    o.poles_given = true;
+    o.poles = {};
+    for (std::size_t k = 0; k < n; ++k) o.poles[k] = poles[k];
+  }
+  try {
+    validate_observer_channel(o, v.path());
+  } catch (const Error& e) {
+    v.fail(e.what());
+  }
+  return o;
+}
+
+ObserverOptions load_observer(const YamlValue& v) {
+  const YamlMap m = v.map({"translational", "rotational", "startup"});
+  ObserverOptions o;
+  if (auto s = m.find("startup")) {
+    if (s->is_scalar() && s->text() == "auto") {
+      o.startup = -1.0;
+    } else {
+      try {
+        o.startup = s->non_negative();
+      } catch (const InputError&) {
+        s->expected("'auto' or a duration >= 0 s");
+      }
+    }
+  }
+  if (auto t = m.find("translational")) o.translational = load_observer_channel(*t, o.translational);
+  if (auto r = m.find("rotational")) o.rotational = load_observer_channel(*r, o.rotational);
+  return o;
+}
+
 TrackSpec load_track(const YamlValue& v, const PlanningProblem* plan) {
   const YamlMap m = v.map({"controllers", "gains", "poles", "robust", "feedforward_reconstruction",
                            "attitude_limit", "attitude_limit_deg", "plant", "integrator",
-                           "divergence_limit"});
+                           "divergence_limit", "observer", "fail_on_collision"});
   TrackSpec t;
   if (auto c = m.find("controllers")) {
     t.controllers.clear();
-    for (const auto& item : c->items(1, 4)) {
-      const std::string name = item.choice({"fb", "ff", "rfb", "rff"});
-      const ControllerKind kind = name == "fb"   ? ControllerKind::kFeedback
-                                  : name == "ff" ? ControllerKind::kFeedforward
-                                  : name == "rfb" ? ControllerKind::kRobustFeedback
-                                                  : ControllerKind::kRobustFeedforward;
+    std::vector<std::string> names;
+    for (const ControllerKind k : kControllerKinds) names.emplace_back(to_string(k));
+    for (const auto& item : c->items(1, kControllerKinds.size())) {
+      const std::string name = item.choice(names);
+      ControllerKind kind = ControllerKind::kFeedback;
+      controller_kind_from_string(name, &kind);
       if (std::find(t.controllers.begin(), t.controllers.end(), kind) != t.controllers.end()) {
         item.fail("duplicate controller '" + name + "'");
       }
@@ -809,6 +873,8 @@ TrackSpec load_track(const YamlValue& v, const PlanningProblem* plan) {
   }
   const double horizon_hint = plan ? (plan->horizon.free ? plan->horizon.max : plan->horizon.duration)
                                    : 10.0;
+  if (auto o = m.find("observer")) t.observer = load_observer(*o);
+  if (auto f = m.find("fail_on_collision")) t.fail_on_collision = f->boolean();
   if (auto p = m.find("plant")) load_plant(*p, horizon_hint, &t);
   if (auto i = m.find("integrator")) load_integrator(*i, &t);
   if (auto d = m.find("divergence_limit")) t.simulation.divergence_limit = d->positive();

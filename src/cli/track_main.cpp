@@ -35,16 +35,17 @@ std::vector<ControllerKind> parse_controllers(const std::string& list) {
   std::vector<ControllerKind> out;
   std::stringstream ss(list);
   std::string item;
-  const std::vector<std::string> names{"fb", "ff", "rfb", "rff"};
+  std::vector<std::string> names;
+  for (const ControllerKind k : flatquad::kControllerKinds) names.emplace_back(to_string(k));
   while (std::getline(ss, item, ',')) {
-    const auto it = std::find(names.begin(), names.end(), item);
-    if (it == names.end()) {
+    ControllerKind kind = ControllerKind::kFeedback;
+    if (!flatquad::controller_kind_from_string(item, &kind)) {
       const std::string hint = cli::closest_match(item, names);
       throw cli::InputError({"command line", 0, 0},
-                            "--controller: expected fb, ff, rfb or rff (comma-separated), got '" +
-                                item + "'" + (hint.empty() ? "" : " (did you mean '" + hint + "'?)"));
+                            "--controller: expected " + cli::join_alternatives(names) +
+                                " (comma-separated), got '" + item + "'" +
+                                (hint.empty() ? "" : " (did you mean '" + hint + "'?)"));
     }
-    const auto kind = static_cast<ControllerKind>(it - names.begin());
     if (std::find(out.begin(), out.end(), kind) == out.end()) out.push_back(kind);
   }
   if (out.empty()) {
@@ -122,7 +123,8 @@ int run(int argc, char** argv) {
   app.add_option("--plan", plan_file,
                  "plan summary from flatquad-plan --summary (or a summary.json, or a plan CSV)");
   app.add_option("-o,--output", out_dir, "output directory")->capture_default_str();
-  app.add_option("--controller", controllers, "controllers to run: fb, ff, rfb, rff (comma list)");
+  app.add_option("--controller", controllers,
+                 "controllers to run: fb, ff, rfb, rff, fb_dob, ff_dob (comma list)");
   app.add_option("--solver", solver, "override plan.solver.name when planning in-process")
       ->check(CLI::IsMember({"ipopt", "nlopt"}));
   app.add_flag("-q,--quiet", quiet, "print nothing on success");
@@ -217,6 +219,11 @@ int run(int argc, char** argv) {
       o.error = e.what();
     }
     o.csv_path = (fs::path(out_dir) / ("track_" + std::string(to_string(kind)) + ".csv")).string();
+    const auto& bounds = scenario.problem.bounds;
+    o.clearance = flatquad::flown_path_clearance(o.result.samples, scenario.problem.obstacles,
+                                                 scenario.problem.safety_margin,
+                                                 bounds.position_min, bounds.position_max);
+    o.fail_on_collision = scenario.track.fail_on_collision;
     outcomes.push_back(std::move(o));
   }
 
@@ -227,7 +234,8 @@ int run(int argc, char** argv) {
       throw flatquad::Error("cannot create the output directory '" + out_dir + "': " + ec.message());
     }
     for (const auto& o : outcomes) {
-      cli::write_file_atomically(o.csv_path, cli::track_csv(o.result));
+      cli::write_file_atomically(
+          o.csv_path, cli::track_csv(o.result, o.controller, scenario.problem.vehicle));
     }
     const std::string summary_path = (fs::path(out_dir) / "summary.json").string();
     cli::write_file_atomically(
@@ -248,8 +256,19 @@ int run(int argc, char** argv) {
               << cli::track_table(outcomes) << std::flush;
   }
   for (const auto& o : outcomes) {
-    if (o.ok()) continue;
     const std::string name = to_string(o.controller);
+    if (o.collided()) {
+      const std::string what = name + ": the flown path entered " + o.clearance.nominal_obstacle +
+                               " (" + cli::format_short(o.clearance.nominal.distance) +
+                               " m at t = " + cli::format_short(o.clearance.nominal.t) + " s)";
+      if (o.ok()) {
+        cli::print_warning(what);
+      } else {
+        cli::print_error(what + " and track.fail_on_collision is set");
+      }
+      continue;
+    }
+    if (o.ok()) continue;
     if (!o.error.empty()) {
       cli::print_error(name + ": tracking could not start: " + o.error);
     } else {

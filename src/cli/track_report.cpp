@@ -10,10 +10,19 @@
 namespace flatquad::cli {
 
 std::string track_csv(const SimulationResult& result) {
+  return track_csv(result, ControllerKind::kFeedback, VehicleParameters{});
+}
+
+std::string track_csv(const SimulationResult& result, ControllerKind controller,
+                      const VehicleParameters& vehicle) {
+  const bool estimates = has_observer(controller);
   std::string out;
   for (std::size_t i = 0; i < kTrackCsvColumns.size(); ++i) {
     if (i > 0) out += ',';
     out += kTrackCsvColumns[i];
+  }
+  if (estimates) {
+    for (const auto& c : kTrackEstimateColumns) out += "," + c;
   }
   out += '\n';
   using namespace state_index;
@@ -26,6 +35,16 @@ std::string track_csv(const SimulationResult& result) {
     for (int c = 0; c < 20; ++c) {
       if (c > 0) out += ',';
       append_number(out, row[c]);
+    }
+    if (estimates) {
+      DisturbanceEstimate w;
+      w.translational.col(0) = s.estimate.head<3>();
+      w.rotational = s.estimate.tail<2>();
+      const Eigen::Matrix<double, 5, 1> d = w.in_disturbance_units(vehicle);
+      for (int c = 0; c < 5; ++c) {
+        out += ',';
+        append_number(out, d[c]);
+      }
     }
     out += '\n';
   }
@@ -40,12 +59,58 @@ std::string cell(double v) {
   return buf;
 }
 
+std::string clearance_cell(const FlownPathClearance& c) {
+  return std::isfinite(c.nominal.distance) ? cell(c.nominal.distance) : "-";
+}
+
+void write_approach(JsonWriter& j, const ClosestApproach& a, const std::string& obstacle) {
+  j.key("min_distance").value(a.distance);
+  j.key("obstacle");
+  if (obstacle.empty()) {
+    j.null();
+  } else {
+    j.value(obstacle);
+  }
+  j.key("t").value(a.t);
+}
+
+void write_clearance_json(JsonWriter& j, const FlownPathClearance& c) {
+  j.begin_object();
+  write_approach(j, c.nominal, c.nominal_obstacle);
+  j.key("margin").begin_object();
+  write_approach(j, c.margin, c.margin_obstacle);
+  j.end_object();
+  j.key("obstacles").begin_array();
+  for (const ObstacleClearance& o : c.obstacles) {
+    j.begin_object();
+    j.key("name").value(o.name);
+    j.key("min_distance").value(o.nominal.distance);
+    j.key("t").value(o.nominal.t);
+    j.key("margin_min_distance").value(o.margin.distance);
+    j.key("margin_t").value(o.margin.t);
+    j.end_object();
+  }
+  j.end_array();
+  j.key("box_violation").begin_object();
+  j.key("max").value(c.box_violation);
+  j.key("t").value(c.box_violation_t);
+  j.key("axis");
+  if (c.box_violation_axis < 0) {
+    j.null();
+  } else {
+    j.value(std::string(1, "xyz"[c.box_violation_axis]));
+  }
+  j.end_object();
+  j.key("collided").value(c.collided);
+  j.end_object();
+}
+
 }  // namespace
 
 std::string track_table(const std::vector<TrackOutcome>& outcomes) {
   const std::vector<std::string> header{
       "ctrl",    "rms ex",  "rms ey",  "rms ez", "rms 3d", "max ex", "max ey", "max ez",
-      "max 3d",  "rms ev",  "max|u1|", "max|u2|", "max|u3|", "effort", "steps",  "rhs",
+      "max 3d",  "rms ev",  "max|u1|", "max|u2|", "max|u3|", "effort", "clear",  "steps",  "rhs",
       "setups",  "errfail", "nlfail",  "status"};
   std::vector<std::vector<std::string>> rows;
   for (const auto& o : outcomes) {
@@ -63,7 +128,8 @@ std::string track_table(const std::vector<TrackOutcome>& outcomes) {
                     cell(m.max_abs_error[1]), cell(m.max_abs_error[2]), cell(m.max_error_3d),
                     cell(m.rms_velocity_error), cell(m.max_abs_input[0]),
                     cell(m.max_abs_input[1]), cell(m.max_abs_input[2]),
-                    cell(m.control_effort_total), std::to_string(s.steps),
+                    cell(m.control_effort_total), clearance_cell(o.clearance),
+                    std::to_string(s.steps),
                     std::to_string(s.rhs_evaluations), std::to_string(s.linear_solver_setups),
                     std::to_string(s.error_test_failures),
                     std::to_string(s.nonlinear_convergence_failures), o.status()});
@@ -86,7 +152,8 @@ std::string track_table(const std::vector<TrackOutcome>& outcomes) {
   std::string out = line(header);
   for (const auto& r : rows) out += line(r);
   out += "errors [m], velocity error [m/s], inputs [N, N m, N m], effort = integral of "
-         "u1^2 + u2^2 + u3^2 dt\n";
+         "u1^2 + u2^2 + u3^2 dt, clear = the flown path's smallest distance to a nominal "
+         "obstacle surface [m] (negative: inside)\n";
   return out;
 }
 
@@ -118,6 +185,8 @@ void write_outcome_json(JsonWriter& j, const TrackOutcome& o) {
   j.key("control_effort").numbers(vec(m.control_effort));
   j.key("control_effort_total").value(m.control_effort_total);
   j.end_object();
+  j.key("clearance");
+  write_clearance_json(j, o.clearance);
   const IntegratorStatistics& s = r.statistics;
   j.key("integrator").begin_object();
   j.key("steps").value(static_cast<long long>(s.steps));

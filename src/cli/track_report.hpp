@@ -8,6 +8,7 @@
 #include "flatquad/control/controller_options.hpp"
 #include "flatquad/planning/flat_trajectory.hpp"
 #include "flatquad/simulation/closed_loop.hpp"
+#include "flatquad/simulation/flown_path_clearance.hpp"
 
 namespace flatquad::cli {
 
@@ -25,13 +26,31 @@ struct TrackOutcome {
   std::string csv_path;
   /// Set when the run could not start (the simulation threw): the reason.
   std::string error;
-  bool ok() const { return error.empty() && result.ok(); }
-  /// "ok", "diverged", "controller domain guard", ..., or "not started".
-  std::string status() const { return error.empty() ? to_string(result.status) : "not started"; }
+  /// The flown path's clearance to the scenario's obstacles and box (flown_path_clearance).
+  FlownPathClearance clearance;
+  /// track.fail_on_collision: a collision makes the run a failure (exit code 1).
+  bool fail_on_collision = false;
+  bool collided() const { return error.empty() && result.ok() && clearance.collided; }
+  bool ok() const { return error.empty() && result.ok() && !(fail_on_collision && collided()); }
+  /// "ok", "collided", "diverged", "controller domain guard", ..., or "not started".
+  std::string status() const {
+    if (!error.empty()) return "not started";
+    return collided() ? "collided" : to_string(result.status);
+  }
 };
+
+/// The columns fb_dob and ff_dob add: the observer's estimates in the units of the disturbances
+/// d of (63)-(67), [N] for x, y, z and [N at the arm] for theta, phi.
+inline const std::vector<std::string> kTrackEstimateColumns{"dx_hat", "dy_hat", "dz_hat",
+                                                            "dtheta_hat", "dphi_hat"};
 
 /// track_<name>.csv text: the output samples of the run (up to where it stopped).
 std::string track_csv(const SimulationResult& result);
+
+/// The same with the estimate columns when `controller` carries an observer (in the vehicle's
+/// disturbance units).
+std::string track_csv(const SimulationResult& result, ControllerKind controller,
+                      const VehicleParameters& vehicle);
 
 /// The stdout table, one row per controller: RMS and max errors per axis and in 3-D, RMS
 /// velocity error, max |u_i|, control effort, integrator statistics, status.

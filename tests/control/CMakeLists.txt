@@ -19,3 +19,9 @@ if(TARGET flatquad::cvode)
   flatquad_add_test(test_dormand_prince LABEL fast SOURCES test_dormand_prince.cpp
     ${PROJECT_SOURCE_DIR}/tests/baseline/allocation_counter.cpp LIBS flatquad::cvode)
 endif()
+# Disturbance observer and the fb_dob / ff_dob controllers (issue 11).
+flatquad_add_test(test_disturbance_observer LABEL fast SOURCES test_disturbance_observer.cpp)
+if(TARGET flatquad::cvode)
+  flatquad_add_test(test_observer_closed_loop LABEL fast SOURCES test_observer_closed_loop.cpp
+    LIBS flatquad::cvode)
+endif()

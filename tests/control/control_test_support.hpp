@@ -27,6 +27,21 @@ struct PolynomialReference {
   }
 };
 
+/// Hover at (1, 2, 3) m on [0, duration].
+struct HoverReference {
+  double duration = 6.0;
+  double t0() const { return 0.0; }
+  double tf() const { return duration; }
+  template <int K>
+  FlatJetN<K> jet(double) const {
+    FlatJetN<K> J = FlatJetN<K>::Zero();
+    J(0, 0) = 1.0;
+    J(1, 0) = 2.0;
+    J(2, 0) = 3.0;
+    return J;
+  }
+};
+
 /// A random smooth polynomial reference (moderate accelerations, see PolynomialTrajectory).
 inline PolynomialReference random_reference(unsigned seed, double duration = 5.0,
                                             double scale = 1.0) {

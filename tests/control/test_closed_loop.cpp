@@ -31,19 +31,7 @@ PlantOptions offset_plant() {
   return p;
 }
 
-/// Hover at (1, 2, 3) m for 6 s.
-struct Hover {
-  double t0() const { return 0.0; }
-  double tf() const { return 6.0; }
-  template <int K>
-  FlatJetN<K> jet(double) const {
-    FlatJetN<K> J = FlatJetN<K>::Zero();
-    J(0, 0) = 1.0;
-    J(1, 0) = 2.0;
-    J(2, 0) = 3.0;
-    return J;
-  }
-};
+using Hover = flatquad::testing::HoverReference;
 
 TEST(ClosedLoop, SampledModeConvergesToContinuousAsTheControlRateGrows) {
   for (ControllerKind kind : {ControllerKind::kFeedback, ControllerKind::kRobustFeedforward}) {

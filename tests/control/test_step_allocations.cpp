@@ -14,6 +14,7 @@
 #include "../baseline/allocation_counter.hpp"
 #include "control_test_support.hpp"
 #include "flatquad/control/flatness_controllers.hpp"
+#include "flatquad/control/observer_tracker.hpp"
 #include "flatquad/control/trajectory_tracker.hpp"
 #include "flatquad/flatness/flatness_map.hpp"
 
@@ -46,6 +47,9 @@ std::vector<Variant> variants() {
       {"rff/vector/smooth", ControllerKind::kRobustFeedforward, vector_smooth},
       {"ff/applied-thrust", ControllerKind::kFeedforward, thrust},
       {"rff/zero-derivatives", ControllerKind::kRobustFeedforward, zero},
+      {"fb_dob", ControllerKind::kFeedbackObserver, {}},
+      {"ff_dob", ControllerKind::kFeedforwardObserver, {}},
+      {"ff_dob/applied-thrust", ControllerKind::kFeedforwardObserver, thrust},
   };
 }
 
@@ -106,6 +110,41 @@ TEST(StepAllocations, NoAllocationPerStepAfterTheFirst) {
       }
     }
     EXPECT_GT(sink, 0.0) << variant.name;
+  }
+}
+
+TEST(StepAllocations, ObserverStepsAllocateNothingWhateverThePeriod) {
+  // fb_dob / ff_dob with their observer: reset, then steps at a varying period (the observer's
+  // matrices are recomputed whenever it changes), through the start-up phase and beyond.
+  static_assert(noexcept(std::declval<ObserverTracker<>&>().step(0.0, std::declval<const State&>())));
+  const VehicleParameters vehicle;
+  const FlatTrajectory reference = flatquad::testing::curved_trajectory(5.0);
+  const FlatnessMap map(vehicle);
+  for (const ControllerKind kind :
+       {ControllerKind::kFeedbackObserver, ControllerKind::kFeedforwardObserver}) {
+    for (int order = 1; order <= kMaxObserverOrder; ++order) {
+      ObserverOptions options;
+      options.translational.order = order;
+      options.rotational.order = order;
+      ObserverTracker<> tracker(reference, FlatnessController(kind, vehicle),
+                                DisturbanceObserver(vehicle, options));
+      State X = map(reference.jet<4>(0.0)).state;
+      tracker.reset(0.0, X);
+      int ok = 0;
+      double t = 0.0, sink = 0.0;
+      const long before = heap_allocations();
+      for (int i = 0; i < 5000; ++i) {
+        t += i % 3 == 0 ? 0.002 : 0.0015;  // two periods, alternating
+        X = map(reference.jet<4>(t)).state;
+        X[state_index::kVx] += 0.01 * std::sin(5.0 * t);
+        const ControlOutput o = tracker.step(t, X);
+        ok += o.status == ControlStatus::kOk;
+        sink += o.u[0];
+      }
+      EXPECT_EQ(heap_allocations() - before, 0) << to_string(kind) << " order " << order;
+      EXPECT_EQ(ok, 5000) << to_string(kind) << " order " << order;
+      EXPECT_GT(sink, 0.0);
+    }
   }
 }
 

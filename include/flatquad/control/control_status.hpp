@@ -53,6 +53,9 @@ struct ControlOutput {
   double v3_bar_dot = 0.0;                          ///< v3bar' [m/s^3], (98) corrected
   double v3_bar_ddot = 0.0;                         ///< v3bar'' [m/s^4], (99) corrected
   int loop_iterations = 0;  ///< evaluations spent on the vector form's algebraic loop
+  /// fb_dob, ff_dob: the estimate the step used, (w_x, w_y, w_z) [m/s^2] and (w_theta, w_phi)
+  /// [rad/s^2]; zero for the other controllers.
+  Eigen::Matrix<double, 5, 1> disturbance_estimate = Eigen::Matrix<double, 5, 1>::Zero();
 };
 
 }  // namespace flatquad

@@ -12,6 +12,8 @@ enum class ControllerKind {
   kFeedforward,        ///< "ff":  exact feedforward linearization, Sec. 5.2
   kRobustFeedback,     ///< "rfb": FB with the Lyapunov-redesign term, Sec. 6.2, (89)-(91)
   kRobustFeedforward,  ///< "rff": FF with the Lyapunov-redesign term, Sec. 6.2, (92)-(94)
+  kFeedbackObserver,   ///< "fb_dob": FB with the disturbance observer (disturbance_observer.hpp)
+  kFeedforwardObserver,  ///< "ff_dob": FF with the disturbance observer
 };
 
 inline const char* to_string(ControllerKind k) {
@@ -24,8 +26,45 @@ inline const char* to_string(ControllerKind k) {
       return "rfb";
     case ControllerKind::kRobustFeedforward:
       return "rff";
+    case ControllerKind::kFeedbackObserver:
+      return "fb_dob";
+    case ControllerKind::kFeedforwardObserver:
+      return "ff_dob";
   }
   return "unknown";
+}
+
+/// Every controller, in the order of ControllerKind (the names of to_string).
+inline constexpr std::array<ControllerKind, 6> kControllerKinds{
+    ControllerKind::kFeedback,          ControllerKind::kFeedforward,
+    ControllerKind::kRobustFeedback,    ControllerKind::kRobustFeedforward,
+    ControllerKind::kFeedbackObserver,  ControllerKind::kFeedforwardObserver};
+
+/// The kind named `name` ("fb", "ff", "rfb", "rff", "fb_dob", "ff_dob"); false when none is.
+inline bool controller_kind_from_string(const std::string& name, ControllerKind* kind) {
+  for (const ControllerKind k : kControllerKinds) {
+    if (name == to_string(k)) {
+      *kind = k;
+      return true;
+    }
+  }
+  return false;
+}
+
+/// True for the kinds with the Lyapunov-redesign term (RFB, RFF).
+inline bool is_robust(ControllerKind k) {
+  return k == ControllerKind::kRobustFeedback || k == ControllerKind::kRobustFeedforward;
+}
+
+/// True for the kinds that invert on the reference jet (FF, RFF, FF with the observer).
+inline bool is_feedforward(ControllerKind k) {
+  return k == ControllerKind::kFeedforward || k == ControllerKind::kRobustFeedforward ||
+         k == ControllerKind::kFeedforwardObserver;
+}
+
+/// True for the kinds that carry a disturbance observer (fb_dob, ff_dob).
+inline bool has_observer(ControllerKind k) {
+  return k == ControllerKind::kFeedbackObserver || k == ControllerKind::kFeedforwardObserver;
 }
 
 /// Gains of the linear feedback (49)-(51) with the ERRATA item 9/13 corrections: the error

@@ -1,6 +1,7 @@
-// The four flatness-based tracking controllers of paper Sec. 5-6 as functors: FB (exact feedback
+// The flatness-based tracking controllers as functors: the paper's four, FB (exact feedback
 // linearization, (42)-(54)), FF (exact feedforward linearization, (55)-(61)), and their robust
-// versions RFB (89)-(91) and RFF (92)-(99), with the corrections of ERRATA.md sections 1-3.
+// versions RFB (89)-(91) and RFF (92)-(99), with the corrections of ERRATA items 1-28 and section 3;
+// and FB and FF with the disturbance observer (fb_dob, ff_dob, disturbance_observer.hpp).
 // docs/controllers.md states every law with its equation numbers.
 //
 // One step, given the measured state X and the reference jet Fd (derivatives 0..6):
@@ -12,8 +13,15 @@
 //       FF:  (F1d'', F1d''', vbar1; F2d'', F2d''', vbar2; vbar3, vbar3', vbar3'')
 //     which equal ERRATA section 1's corrected (45)-(48) (u1 = M (g+vbar3)/(c_th c_ph) for FB).
 //
-// Invariants checked at every step (domain guards, ERRATA item 24): g + vbar3 > 0, |theta| and
-// |phi| below the attitude limit, finite values, u1 > 0. Steps are noexcept and allocate nothing.
+// With the observer's estimate w (accelerations; docs/controllers.md, (D1)-(D8)) the inversion
+// runs on the jet of the thrust acceleration a = F'' - w instead of F'': the vertical channel
+// becomes (v3 - w_z, v3' - w_z', v3'' - w_z''), the reconstruction adds w and w' to x'' and x'''
+// (the attitude shows only the thrust's part), the fourth derivatives become v1 - w_x'' and
+// v2 - w_y'', and the torques subtract (Iy/l) w_theta and (Ix/l) w_phi.
+//
+// Invariants checked at every step (domain guards, ERRATA item 24): g + vbar3 > 0 (g + v3 - w_z
+// with the observer), |theta| and |phi| below the attitude limit, finite values, u1 > 0. Steps
+// are noexcept and allocate nothing.
 #pragma once
 
 #include <algorithm>
@@ -27,6 +35,7 @@
 
 #include "flatquad/control/control_status.hpp"
 #include "flatquad/control/controller_options.hpp"
+#include "flatquad/control/disturbance_observer.hpp"
 #include "flatquad/control/feedback_law.hpp"
 #include "flatquad/control/gains.hpp"
 #include "flatquad/control/robust_term.hpp"
@@ -39,7 +48,9 @@
 
 namespace flatquad {
 
-/// Any of the four laws, chosen at run time. Built once; operator() is the real-time step.
+/// Any of the six laws, chosen at run time. Built once; operator() is the real-time step. The
+/// observer kinds read a disturbance estimate (the three-argument step; ObserverTracker in
+/// observer_tracker.hpp runs the observer); the two-argument step gives them a zero estimate.
 class FlatnessController {
  public:
   /// Throws Error for invalid vehicle parameters, non-Hurwitz gains or invalid robust options.
@@ -61,12 +72,10 @@ class FlatnessController {
   ControllerKind kind() const { return kind_; }
   const VehicleParameters& vehicle() const { return vehicle_; }
   const ControllerOptions& options() const { return options_; }
-  bool robust() const {
-    return kind_ == ControllerKind::kRobustFeedback || kind_ == ControllerKind::kRobustFeedforward;
-  }
-  bool feedforward() const {
-    return kind_ == ControllerKind::kFeedforward || kind_ == ControllerKind::kRobustFeedforward;
-  }
+  bool robust() const { return is_robust(kind_); }
+  bool feedforward() const { return is_feedforward(kind_); }
+  /// fb_dob, ff_dob: the law reads a disturbance estimate.
+  bool observer() const { return has_observer(kind_); }
   /// The robust term (P, options), or nullptr for FB and FF.
   const RobustTerm* robust_term() const { return robust_ ? &*robust_ : nullptr; }
 
@@ -81,6 +90,7 @@ class FlatnessController {
 
   /// One control step from the measured state X and the reference jet Fd.
   ControlOutput operator()(const ReferenceJet& Fd, const State& X) const noexcept {
+    if (observer()) return (*this)(Fd, X, DisturbanceEstimate{});
     ControlOutput out;
     using namespace state_index;
     if (!X.allFinite() || !Fd.leftCols(reference_order() + 1).allFinite()) {
@@ -130,6 +140,87 @@ class FlatnessController {
     out.v3_bar_dot = c.v3_bar_dot;
     out.v3_bar_ddot = c.v3_bar_ddot;
     invert(Fd, c, d, out);
+    return out;
+  }
+
+  /// One step of fb_dob / ff_dob with the observer's estimate w (the other kinds ignore it):
+  /// (D1)-(D8) of docs/controllers.md.
+  ControlOutput operator()(const ReferenceJet& Fd, const State& X,
+                           const DisturbanceEstimate& w) const noexcept {
+    if (!observer()) return (*this)(Fd, X);
+    ControlOutput out;
+    using namespace state_index;
+    if (!X.allFinite() || !Fd.leftCols<5>().allFinite() || !w.translational.allFinite() ||
+        !w.rotational.allFinite()) {
+      out.status = ControlStatus::kNonFinite;
+      return out;
+    }
+    if (!(std::cos(X[kTheta]) > cos_limit_) || !(std::cos(X[kPhi]) > cos_limit_)) {
+      out.status = ControlStatus::kAttitudeSingular;
+      return out;
+    }
+    const FeedbackGains& K = options_.gains;
+    const double g = vehicle_.gravity;
+    // (D1): the vertical channel (V3), (V5), (V6) along the model z'' = v3, then the thrust's
+    // share a_z - g = v3 - w_z and its derivatives.
+    const VerticalChannel c = vertical_channel(K, X[kZ], X[kVz], Fd, 0.0, 0.0, 0.0);
+    VerticalChannel thrust = c;
+    thrust.v3_bar = c.v3_bar - w.translational(2, 0);
+    thrust.v3_bar_dot = c.v3_bar_dot - w.translational(2, 1);
+    thrust.v3_bar_ddot = c.v3_bar_ddot - w.translational(2, 2);
+    if (!(g + thrust.v3_bar > 0.0)) {
+      out.status = ControlStatus::kThrustNotUpward;
+      return out;
+    }
+    // (D2)-(D3): the thrust acceleration the attitude shows, then x'' = a_x + w_x and
+    // x''' = a_x' + w_x' (likewise y) for the error.
+    ReconstructedDerivatives a;
+    if (!feedforward() ||
+        options_.feedforward_reconstruction == FeedforwardReconstruction::kQuasiStatic) {
+      a = reconstruct_quasi_static(X, thrust.v3_bar, thrust.v3_bar_dot, g);
+    } else {
+      a = reconstruct_from_thrust_jet(
+          X, Fd(0, 2) - w.translational(0, 0), Fd(0, 3) - w.translational(0, 1),
+          Fd(1, 2) - w.translational(1, 0), Fd(1, 3) - w.translational(1, 1), g + thrust.v3_bar,
+          thrust.v3_bar_dot);
+    }
+    if (a.status != ControlStatus::kOk) {
+      out.status = a.status;
+      return out;
+    }
+    ReconstructedDerivatives full = a;
+    full.x2 += w.translational(0, 0);
+    full.x3 += w.translational(0, 1);
+    full.y2 += w.translational(1, 0);
+    full.y3 += w.translational(1, 1);
+    const TrackingError e = tracking_error(X, Fd, full, c);
+    // (D4): the linear feedback (V1)-(V3) on that error.
+    const std::array<double, 3> v =
+        linear_feedback(K, to_array(e), {Fd(0, 4), Fd(1, 4), Fd(2, 2)});
+    out.error = e;
+    out.v = Eigen::Vector3d(v[0], v[1], v[2]);
+    out.v_bar = out.v;
+    out.v3_bar_dot = c.v3_bar_dot;
+    out.v3_bar_ddot = c.v3_bar_ddot;
+    out.disturbance_estimate << w.translational.col(0), w.rotational;
+    // (D5)-(D7): invert on the thrust-acceleration jet; FB takes a_x, a_x' from the attitude,
+    // FF from the reference minus the estimate.
+    const bool ff = feedforward();
+    const double x2 = ff ? Fd(0, 2) - w.translational(0, 0) : a.x2;
+    const double x3 = ff ? Fd(0, 3) - w.translational(0, 1) : a.x3;
+    const double y2 = ff ? Fd(1, 2) - w.translational(1, 0) : a.y2;
+    const double y3 = ff ? Fd(1, 3) - w.translational(1, 1) : a.y3;
+    const double x4 = v[0] - w.translational(0, 2), y4 = v[1] - w.translational(1, 2);
+    Input u;
+    u[0] = flat::thrust(vehicle_.mass, x2, y2, thrust.v3_bar, g);
+    u[1] = flat::pitch_torque(vehicle_, x2, x3, x4, thrust.v3_bar, thrust.v3_bar_dot,
+                              thrust.v3_bar_ddot);
+    u[2] = flat::roll_torque(vehicle_, x2, x3, x4, y2, y3, y4, thrust.v3_bar, thrust.v3_bar_dot,
+                             thrust.v3_bar_ddot);
+    // (D8): what the rotational disturbances leave to the torques.
+    u[1] -= vehicle_.inertia_y / vehicle_.arm_length * w.rotational[0];
+    u[2] -= vehicle_.inertia_x / vehicle_.arm_length * w.rotational[1];
+    finish(u, out);
     return out;
   }
 
@@ -246,6 +337,11 @@ class FlatnessController {
     u[0] = flat::thrust(vehicle_.mass, x2, y2, z2, vehicle_.gravity);
     u[1] = flat::pitch_torque(vehicle_, x2, x3, x4, z2, z3, z4);
     u[2] = flat::roll_torque(vehicle_, x2, x3, x4, y2, y3, y4, z2, z3, z4);
+    finish(u, out);
+  }
+
+  /// The last guards, finite inputs and a positive thrust; then the inputs go out.
+  static void finish(const Input& u, ControlOutput& out) noexcept {
     if (!u.allFinite()) {
       out.status = ControlStatus::kNonFinite;
       return;
@@ -294,6 +390,22 @@ class RobustFeedforwardController : public FlatnessController {
   explicit RobustFeedforwardController(const VehicleParameters& vehicle,
                                        const ControllerOptions& options = {})
       : FlatnessController(ControllerKind::kRobustFeedforward, vehicle, options) {}
+};
+
+/// fb_dob's law: FB inverting on the thrust-acceleration jet F'' - w (docs/controllers.md).
+class FeedbackObserverController : public FlatnessController {
+ public:
+  explicit FeedbackObserverController(const VehicleParameters& vehicle,
+                                      const ControllerOptions& options = {})
+      : FlatnessController(ControllerKind::kFeedbackObserver, vehicle, options) {}
+};
+
+/// ff_dob's law: FF inverting on the reference jet minus the estimate.
+class FeedforwardObserverController : public FlatnessController {
+ public:
+  explicit FeedforwardObserverController(const VehicleParameters& vehicle,
+                                         const ControllerOptions& options = {})
+      : FlatnessController(ControllerKind::kFeedforwardObserver, vehicle, options) {}
 };
 
 }  // namespace flatquad

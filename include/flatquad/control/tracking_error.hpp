@@ -58,21 +58,20 @@ inline ReconstructedDerivatives reconstruct_quasi_static(const State& X, double 
   return d;
 }
 
-/// (T1)-(T2) with the applied FF thrust.
-inline ReconstructedDerivatives reconstruct_from_applied_thrust(const State& X,
-                                                                const ReferenceJet& Fd,
-                                                                double v3_bar, double v3_bar_dot,
-                                                                double gravity) noexcept {
+/// (T1)-(T2) for a thrust of acceleration (a_x, a_y, w) (u1/M times its direction) with rates
+/// (a_x', a_y', w'): n = |(a_x, a_y, w)|, n' = (a_x a_x' + a_y a_y' + w w') / n.
+inline ReconstructedDerivatives reconstruct_from_thrust_jet(const State& X, double ax,
+                                                            double ax_dot, double ay,
+                                                            double ay_dot, double w,
+                                                            double w_dot) noexcept {
   using namespace state_index;
   ReconstructedDerivatives d;
-  const double w = gravity + v3_bar;
   if (!(w > 0.0)) {
     d.status = ControlStatus::kThrustNotUpward;
     return d;
   }
-  const double x2d = Fd(0, 2), x3d = Fd(0, 3), y2d = Fd(1, 2), y3d = Fd(1, 3);
-  const double n = std::sqrt(x2d * x2d + y2d * y2d + w * w);
-  const double n_dot = (x2d * x3d + y2d * y3d + w * v3_bar_dot) / n;
+  const double n = std::sqrt(ax * ax + ay * ay + w * w);
+  const double n_dot = (ax * ax_dot + ay * ay_dot + w * w_dot) / n;
   const double th = X[kTheta], thd = X[kThetaDot], ph = X[kPhi], phd = X[kPhiDot];
   const double sth = std::sin(th), cth = std::cos(th), sph = std::sin(ph), cph = std::cos(ph);
   d.x2 = n * sth * cph;                                                // (T1)
@@ -81,6 +80,15 @@ inline ReconstructedDerivatives reconstruct_from_applied_thrust(const State& X,
   d.y3 = -n_dot * sph - n * cph * phd;                                 // (T2)
   if (!std::isfinite(d.x3) || !std::isfinite(d.y3)) d.status = ControlStatus::kNonFinite;
   return d;
+}
+
+/// (T1)-(T2) with the applied FF thrust u1d = M |(F1d'', F2d'', g + v3bar)|.
+inline ReconstructedDerivatives reconstruct_from_applied_thrust(const State& X,
+                                                                const ReferenceJet& Fd,
+                                                                double v3_bar, double v3_bar_dot,
+                                                                double gravity) noexcept {
+  return reconstruct_from_thrust_jet(X, Fd(0, 2), Fd(0, 3), Fd(1, 2), Fd(1, 3), gravity + v3_bar,
+                                     v3_bar_dot);
 }
 
 /// Assembles e from the measured state, the reference jet, the reconstruction and the vertical

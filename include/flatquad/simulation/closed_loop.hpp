@@ -1,5 +1,6 @@
-// The closed-loop tracking experiment of paper Sec. 7: a TrajectoryTracker against the uncertain
-// plant (63)-(67) integrated by CVODE (BDF, Newton, dense; CvodeIntegrator).
+// The closed-loop tracking experiment of paper Sec. 7: a TrajectoryTracker (or an ObserverTracker,
+// fb_dob / ff_dob) against the uncertain plant (63)-(67) integrated by CVODE (BDF, Newton, dense;
+// CvodeIntegrator).
 //
 //  * Plant: true arm length l (1 + arm_length_error) (the controller knows only l), disturbances
 //    d(t) (PlantOptions::disturbance, e.g. a DisturbanceFunction), initial offset added to the
@@ -14,9 +15,13 @@
 //    Likewise at the reference's end tf when the run goes beyond it: the reference is held there
 //    with zero derivatives, so its jet jumps (z'' and z''' are free at a level-attitude goal, the
 //    snap of x and y too), and with the controller inside the right-hand side so does the ODE.
-//  * Output samples at t0 + i / output_rate (and at the end), with t, reference, state, inputs
-//    and position errors; metrics over these samples; control effort integral_0^T u_i^2 dt as
-//    extra ODE states (exact to the integrator tolerance in both modes).
+//  * Disturbance observer (ObserverTracker): in the continuous mode its state is integrated with
+//    the plant in the same ODE (zhat' of (O2), driven by the measurement the controller sees and
+//    the inputs it returns), started consistent with the first measurement; in the sampled mode
+//    the tracker's own exact discretization runs at every sample ((O3)-(O4), zero-order hold).
+//  * Output samples at t0 + i / output_rate (and at the end), with t, reference, state, inputs,
+//    position errors and the observer's estimate; metrics over these samples; control effort
+//    integral_0^T u_i^2 dt as extra ODE states (exact to the integrator tolerance in both modes).
 //  * Failure: a controller domain guard (ControlStatus), an integrator failure, a disturbance
 //    that throws or is non-finite, or divergence stop the run; the result gives time, state and
 //    cause. The right-hand side never returns NaN to CVODE: a guard failing at a trial point is
@@ -36,6 +41,7 @@
 #include <Eigen/Core>
 
 #include "flatquad/control/control_status.hpp"
+#include "flatquad/control/observer_tracker.hpp"
 #include "flatquad/control/trajectory_tracker.hpp"
 #include "flatquad/core/error.hpp"
 #include "flatquad/core/state.hpp"
@@ -79,6 +85,9 @@ struct TrackingSample {
   State state = State::Zero();                                   ///< true plant state
   Input input = Input::Zero();  ///< inputs acting at t (continuous: the controller at t)
   Eigen::Vector3d error = Eigen::Vector3d::Zero();  ///< (x, y, z) - F_d [m]
+  /// fb_dob, ff_dob: the estimate the controller used at t (continuous: at t; sampled: at the
+  /// last sample), (w_x, w_y, w_z) [m/s^2] and (w_theta, w_phi) [rad/s^2]; zero otherwise.
+  Eigen::Matrix<double, 5, 1> estimate = Eigen::Matrix<double, 5, 1>::Zero();
 };
 
 /// Metrics over the output samples.
@@ -194,6 +203,73 @@ inline TrackingMetrics compute_metrics(const std::vector<TrackingSample>& sample
   return m;
 }
 
+/// The loop's view of a controller without state: the same step in both modes.
+template <class Reference>
+class StatelessLoop {
+ public:
+  explicit StatelessLoop(const TrajectoryTracker<Reference>& tracker) : tracker_(tracker) {}
+  const TrajectoryTracker<Reference>& tracker() const { return tracker_; }
+  int ode_states(bool /*sampled*/) const { return 0; }
+  void start(double /*t0*/, const State& /*measured*/, double* /*z*/) {}
+  ControlOutput continuous(double t, const State& measured, const double* /*z*/,
+                           double* /*z_dot*/) const noexcept {
+    return tracker_(t, measured);
+  }
+  ControlOutput sampled(double t, const State& measured) noexcept { return tracker_(t, measured); }
+  double switch_time() const { return -std::numeric_limits<double>::infinity(); }
+
+ private:
+  const TrajectoryTracker<Reference>& tracker_;
+};
+
+/// The loop's view of an ObserverTracker: continuous mode, the observer state is part of the ODE
+/// (its derivative written beside the plant's); sampled mode, the tracker (a copy owned here)
+/// steps its discrete observer.
+template <class Reference>
+class ObserverLoop {
+ public:
+  ObserverLoop(const ObserverTracker<Reference>& tracker, const DisturbanceEstimate& initial)
+      : observer_tracker_(tracker), initial_(initial) {}
+  const TrajectoryTracker<Reference>& tracker() const { return observer_tracker_.tracker(); }
+  int ode_states(bool sampled) const { return sampled ? 0 : kMaxObserverStates; }
+  /// The end of the observer's start-up phase (the ODE changes there), or -infinity.
+  double switch_time() const {
+    const double s = observer_tracker_.observer().startup();
+    return s > 0.0 ? t0_ + s : -std::numeric_limits<double>::infinity();
+  }
+  void start(double t0, const State& measured, double* z) {
+    t0_ = t0;
+    observer_tracker_.reset(t0, measured, initial_);
+    if (z) {
+      Eigen::Map<ObserverState> state(z);
+      state = observer_tracker_.observer().consistent_state(measured, initial_);
+    }
+  }
+  ControlOutput continuous(double t, const State& measured, const double* z,
+                           double* z_dot) const noexcept {
+    const Eigen::Map<const ObserverState> zhat(z);
+    const ControlOutput o = observer_tracker_.law(t, measured, zhat);
+    if (z_dot && o.status == ControlStatus::kOk) {
+      Eigen::Map<ObserverState> rate(z_dot);
+      rate = observer_tracker_.observer().rate(zhat, measured, o.u,
+                                               observer_tracker_.observer().full_after(t - t0_));
+    }
+    return o;
+  }
+  ControlOutput sampled(double t, const State& measured) noexcept {
+    return observer_tracker_.step(t, measured);
+  }
+
+ private:
+  ObserverTracker<Reference> observer_tracker_;
+  DisturbanceEstimate initial_;
+  double t0_ = 0.0;
+};
+
+template <class Loop>
+SimulationResult run_closed_loop(Loop& loop, const PlantOptions& plant,
+                                 const SimulationOptions& sim);
+
 }  // namespace detail
 
 /// Runs the closed loop from the reference's t0 for `sim.duration` (0: the reference's
@@ -202,8 +278,27 @@ inline TrackingMetrics compute_metrics(const std::vector<TrackingSample>& sample
 template <class Reference>
 SimulationResult simulate_closed_loop(const TrajectoryTracker<Reference>& tracker,
                                       const PlantOptions& plant, const SimulationOptions& sim) {
+  detail::StatelessLoop<Reference> loop(tracker);
+  return detail::run_closed_loop(loop, plant, sim);
+}
+
+/// The same for fb_dob / ff_dob with their observer, started consistent with the first
+/// measurement and with the estimate `initial` (zero: nothing known; the tracker is copied, its
+/// own state is not changed).
+template <class Reference>
+SimulationResult simulate_closed_loop(const ObserverTracker<Reference>& tracker,
+                                      const PlantOptions& plant, const SimulationOptions& sim,
+                                      const DisturbanceEstimate& initial = DisturbanceEstimate{}) {
+  detail::ObserverLoop<Reference> loop(tracker, initial);
+  return detail::run_closed_loop(loop, plant, sim);
+}
+
+template <class Loop>
+SimulationResult detail::run_closed_loop(Loop& loop, const PlantOptions& plant,
+                                         const SimulationOptions& sim) {
   using namespace state_index;
   validate_simulation_options(plant, sim);
+  const auto& tracker = loop.tracker();
   const VehicleParameters& vehicle = tracker.controller().vehicle();
   const double t0 = tracker.reference().t0();
   const double duration = sim.duration > 0.0 ? sim.duration : tracker.reference().tf() - t0;
@@ -252,13 +347,16 @@ SimulationResult simulate_closed_loop(const TrajectoryTracker<Reference>& tracke
     return true;
   };
 
+  constexpr int kPlantStates = 13;  // X and the three effort integrals
+  const int extra = loop.ode_states(sampled);
   auto rhs = [&](double t, const double* y, double* ydot) -> int {
     const Eigen::Map<const State> X(y);
     if (!X.allFinite()) return 1;
     Input u = held_u;
     if (!sampled) {
       ++result.controller_calls;
-      const ControlOutput o = tracker(t, X + noise_now);
+      const ControlOutput o =
+          loop.continuous(t, X + noise_now, y + kPlantStates, ydot + kPlantStates);
       if (o.status != ControlStatus::kOk) {
         rhs_control_status = o.status;
         return 1;  // recoverable: CVODE retries with a smaller step
@@ -278,9 +376,9 @@ SimulationResult simulate_closed_loop(const TrajectoryTracker<Reference>& tracke
   };
 
   LoopIntegrator integrator(sampled && sim.sampled_integrator == SampledIntegrator::kDormandPrince,
-                            13, rhs, sim.integrator);
-  Eigen::Matrix<double, 13, 1> y;
-  y << X0, 0.0, 0.0, 0.0;
+                            kPlantStates + extra, rhs, sim.integrator);
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(kPlantStates + extra);
+  y.head<10>() = X0;
 
   auto stop = [&](SimulationStatus status, double t, const State& X, const std::string& why) {
     result.status = status;
@@ -291,7 +389,8 @@ SimulationResult simulate_closed_loop(const TrajectoryTracker<Reference>& tracke
   };
   auto time_text = [](double t) { return std::to_string(t) + " s"; };
 
-  auto record = [&](double t, const State& X, const Input& u) -> bool {
+  auto record = [&](double t, const State& X, const Input& u,
+                    const Eigen::Matrix<double, 5, 1>& estimate) -> bool {
     const auto Fd = tracker.reference().template jet<1>(t);
     TrackingSample s;
     s.t = t;
@@ -300,6 +399,7 @@ SimulationResult simulate_closed_loop(const TrajectoryTracker<Reference>& tracke
     s.state = X;
     s.input = u;
     s.error = Eigen::Vector3d(X[kX], X[kY], X[kZ]) - s.reference;
+    s.estimate = estimate;
     result.samples.push_back(s);
     if (sim.divergence_limit > 0.0 && !(s.error.norm() <= sim.divergence_limit)) {
       stop(SimulationStatus::kDiverged, t, X,
@@ -310,9 +410,13 @@ SimulationResult simulate_closed_loop(const TrajectoryTracker<Reference>& tracke
     return true;
   };
 
-  auto control_at = [&](double t, const State& X, Input& u) -> bool {
+  // The controller at a sample (sampled mode: a step of the discrete loop) or at an output time
+  // (continuous mode: the law at the ODE's state z); u and the estimate it used come back.
+  Eigen::Matrix<double, 5, 1> estimate_now = Eigen::Matrix<double, 5, 1>::Zero();
+  auto control_at = [&](double t, const State& X, const double* z, Input& u) -> bool {
     ++result.controller_calls;
-    const ControlOutput o = tracker(t, X + noise_now);
+    const ControlOutput o =
+        sampled ? loop.sampled(t, X + noise_now) : loop.continuous(t, X + noise_now, z, nullptr);
     if (o.status != ControlStatus::kOk) {
       result.control_status = o.status;
       stop(SimulationStatus::kControllerFailure, t, X,
@@ -320,6 +424,7 @@ SimulationResult simulate_closed_loop(const TrajectoryTracker<Reference>& tracke
       return false;
     }
     u = o.u;
+    estimate_now = o.disturbance_estimate;
     return true;
   };
 
@@ -328,15 +433,16 @@ SimulationResult simulate_closed_loop(const TrajectoryTracker<Reference>& tracke
   if (expected < 1e7) result.samples.reserve(static_cast<std::size_t>(expected));
 
   if (noise.enabled()) noise_now = noise.at(noise.index(t0));
+  loop.start(t0, X0 + noise_now, extra > 0 ? y.data() + kPlantStates : nullptr);
   Input u_now;
-  if (!control_at(t0, X0, u_now)) {
+  if (!control_at(t0, X0, y.data() + kPlantStates, u_now)) {
     result.statistics = integrator.statistics();
     result.metrics = detail::compute_metrics(result.samples, Eigen::Vector3d::Zero());
     return result;
   }
   held_u = u_now;
   integrator.reset(t0, y);
-  bool running = record(t0, X0, u_now);
+  bool running = record(t0, X0, u_now, estimate_now);
 
   long out_i = 1, ctrl_k = 1;
   std::size_t noise_k = noise.enabled() ? noise.index(t0) + 1 : 0;
@@ -345,6 +451,9 @@ SimulationResult simulate_closed_loop(const TrajectoryTracker<Reference>& tracke
   // mode's right-hand side sees the reference.
   const double t_ref_end = tracker.reference().tf();
   bool ref_end_ahead = !sampled && t_ref_end > t0 + tol && t_ref_end < t_end - tol;
+  // The observer's switch from its start-up phase (continuous mode: the ODE changes there).
+  const double t_switch = loop.switch_time();
+  bool switch_ahead = !sampled && t_switch > t0 + tol && t_switch < t_end - tol;
   double t = t0;
   while (running && t < t_end - tol) {
     const double t_out = t0 + static_cast<double>(out_i) / sim.output_rate;
@@ -352,7 +461,8 @@ SimulationResult simulate_closed_loop(const TrajectoryTracker<Reference>& tracke
     const double t_noise =
         (!sampled && noise.enabled()) ? t0 + static_cast<double>(noise_k) / noise.rate() : inf;
     const double t_jump = ref_end_ahead ? t_ref_end : inf;
-    const double te = std::min({t_out, t_ctrl, t_noise, t_jump, t_end});
+    const double t_phase = switch_ahead ? t_switch : inf;
+    const double te = std::min({t_out, t_ctrl, t_noise, t_jump, t_phase, t_end});
     rhs_control_status = ControlStatus::kOk;
     const IntegratorStatus status = integrator.advance_to(te);
     if (status != IntegratorStatus::kOk) {
@@ -383,6 +493,10 @@ SimulationResult simulate_closed_loop(const TrajectoryTracker<Reference>& tracke
     const bool is_noise = std::abs(te - t_noise) <= tol;
     const bool is_end = std::abs(te - t_end) <= tol;
     bool reinit = false;
+    if (switch_ahead && std::abs(te - t_phase) <= tol) {
+      switch_ahead = false;
+      reinit = true;
+    }
     if (ref_end_ahead && std::abs(te - t_jump) <= tol) {
       ref_end_ahead = false;
       reinit = true;
@@ -393,22 +507,22 @@ SimulationResult simulate_closed_loop(const TrajectoryTracker<Reference>& tracke
     }
     if (is_ctrl) {
       if (noise.enabled()) noise_now = noise.at(noise.index(te));
-      if (!control_at(te, X, held_u)) break;
+      if (!control_at(te, X, nullptr, held_u)) break;
       ++ctrl_k;
       reinit = true;
     }
     if (reinit && !is_end) integrator.reset(te, y);
     if (is_out || is_end) {
       Input u = held_u;
-      if (!sampled && !control_at(te, X, u)) break;
-      if (!record(te, X, u)) break;
+      if (!sampled && !control_at(te, X, y.data() + kPlantStates, u)) break;
+      if (!record(te, X, u, estimate_now)) break;
       if (is_out) ++out_i;
     }
   }
   if (result.ok()) result.end_time = t;
   result.statistics = integrator.statistics();
   const auto Y = integrator.state();
-  result.metrics = detail::compute_metrics(result.samples, Y.tail<3>());
+  result.metrics = detail::compute_metrics(result.samples, Y.segment<3>(10));
   return result;
 }
 
