@@ -36,7 +36,7 @@ plan:
   solver: {name: ipopt, tolerance: 1.0e-8, max_iterations: 1000}
   verify: {points_per_interval: 100, refine: true, on_violation: fail}
 track:
-  controllers: [fb, ff, rfb, rff]
+  controllers: [fb, ff, rfb, rff, fb_dob, ff_dob]
   gains: {x: [625, 500, 150, 20], y: [625, 500, 150, 20], z: [25, 10]}
   robust: {alpha: 0.4, beta: 1.0, epsilon: 0.1, Q: identity}
   plant:

@@ -1,4 +1,4 @@
-# Nominal tracking: the four controllers on the nominal plant (no arm-length error, no
+# Nominal tracking: the six controllers on the nominal plant (no arm-length error, no
 # disturbance, no noise, no initial error), where each must reproduce the reference to the
 # integrator's tolerance. The plan is a short obstacle-free minimum-snap hop, quick to solve.
 name: nominal-tracking
@@ -16,7 +16,7 @@ plan:
   solver: {name: ipopt, tolerance: 1.0e-9, max_iterations: 200}
   verify: {points_per_interval: 100, refine: true, on_violation: fail}
 track:
-  controllers: [fb, ff, rfb, rff]
+  controllers: [fb, ff, rfb, rff, fb_dob, ff_dob]
   gains: {x: [625, 500, 150, 20], y: [625, 500, 150, 20], z: [25, 10]}
   robust: {alpha: 0.4, beta: 1.0, epsilon: 0.1, Q: identity, form: per_axis, saturation: smooth}
   plant:

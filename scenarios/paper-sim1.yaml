@@ -18,7 +18,10 @@
 # d_theta = d_phi = 0, epsilon = 0.1, Q = I, the printed gains). The paper never gives beta
 # (ERRATA item 22); beta = 1 here, written explicitly. The true arm length is 40 % longer than
 # the nominal one the controllers know (arm_length_error = alpha). FB and FF run too, for
-# comparison.
+# comparison, and FB and FF with the disturbance observer (fb_dob, ff_dob, track.observer at its
+# defaults; docs/controllers.md). As the paper, the vehicle is at rest and level at t = 0 while
+# the disturbance already pushes it with 4 m/s^2: scenarios/paper-sim1-hover.yaml is the same
+# flight after a hover in the same disturbance.
 name: paper-simulation-1
 vehicle: {mass: 0.5, inertia: [0.002, 0.002, 0.004], arm_length: 0.2, gravity: 9.81}
 plan:
@@ -42,7 +45,7 @@ plan:
   solver: {name: ipopt, tolerance: 1.0e-8, max_iterations: 500}
   verify: {points_per_interval: 100, refine: true, on_violation: fail}
 track:
-  controllers: [fb, ff, rfb, rff]
+  controllers: [fb, ff, rfb, rff, fb_dob, ff_dob]
   gains: {x: [625, 500, 150, 20], y: [625, 500, 150, 20], z: [25, 10]}   # K11..K14, K21..K24, K31, K32
   robust: {alpha: 0.4, beta: 1.0, epsilon: 0.1, Q: identity, form: per_axis, saturation: boundary_layer}
   plant:

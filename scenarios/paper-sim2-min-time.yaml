@@ -51,7 +51,7 @@ plan:
   solver: {name: ipopt, tolerance: 1.0e-8, max_iterations: 1000}
   verify: {points_per_interval: 100, refine: true, on_violation: fail}
 track:
-  controllers: [fb, ff, rfb, rff]
+  controllers: [fb, ff, rfb, rff, fb_dob, ff_dob]
   gains: {x: [10000, 4000, 500, 40], y: [10000, 4000, 500, 40], z: [100, 20]}   # Sec. 7.2
   robust: {alpha: 0.5, beta: 1.0, epsilon: 0.1, Q: identity, form: per_axis, saturation: boundary_layer}
   plant:

@@ -744,13 +744,12 @@ ObserverChannelOptions load_observer_channel(const YamlValue& v, ObserverChannel
     if (m.find("order")) {
       if (n != static_cast<std::size_t>(o.order) + 1) {
         p->expected(std::to_string(o.order + 1) + " poles for order " + std::to_string(o.order) +
-                    " (order + 1; numbers for real poles, [re, im] for a conjugate pair), got " +
-                    std::to_string(n));
+                    " (order + 1; numbers for real poles, [re, im] for a conjugate pair)");
       }
     } else if (n < 2 || n > static_cast<std::size_t>(kMaxObserverChannelStates)) {
       p->expected("2 to " + std::to_string(kMaxObserverChannelStates) +
                   " poles (order + 1 for an order in [1, " + std::to_string(kMaxObserverOrder) +
-                  "]), got " + std::to_string(n));
+                  "])");
     } else {
       o.order = static_cast<int>(n) - 1;
     }
@@ -788,7 +787,7 @@ ObserverOptions load_observer(const YamlValue& v) {
 TrackSpec load_track(const YamlValue& v, const PlanningProblem* plan) {
   const YamlMap m = v.map({"controllers", "gains", "poles", "robust", "feedforward_reconstruction",
                            "attitude_limit", "attitude_limit_deg", "plant", "integrator",
-                           "divergence_limit", "observer", "fail_on_collision"});
+                           "divergence_limit", "observer", "fail_on_collision", "hover_before"});
   TrackSpec t;
   if (auto c = m.find("controllers")) {
     t.controllers.clear();
@@ -875,6 +874,7 @@ TrackSpec load_track(const YamlValue& v, const PlanningProblem* plan) {
                                    : 10.0;
   if (auto o = m.find("observer")) t.observer = load_observer(*o);
   if (auto f = m.find("fail_on_collision")) t.fail_on_collision = f->boolean();
+  if (auto h = m.find("hover_before")) t.simulation.hover_before = h->number_in(0.0, 3600.0, "a duration [s]");
   if (auto p = m.find("plant")) load_plant(*p, horizon_hint, &t);
   if (auto i = m.find("integrator")) load_integrator(*i, &t);
   if (auto d = m.find("divergence_limit")) t.simulation.divergence_limit = d->positive();
@@ -893,14 +893,15 @@ TrackSpec load_track(const YamlValue& v, const PlanningProblem* plan) {
 
   // Sizes: samples per run and control steps.
   const double duration = t.simulation.duration > 0.0 ? t.simulation.duration : horizon_hint;
+  const double flown = duration + t.simulation.hover_before;
   if (duration * t.simulation.output_rate > kMaxOutputSamples) {
     const YamlValue src = m.find("integrator") ? *m.find("integrator") : m.self();
     src.fail("too many output samples: " + fmt(duration * t.simulation.output_rate) +
              " per controller (limit " + fmt(kMaxOutputSamples) + "); lower output_rate");
   }
-  if (duration * t.simulation.control_rate > kMaxControlSteps) {
+  if (flown * t.simulation.control_rate > kMaxControlSteps) {
     const YamlValue src = m.find("integrator") ? *m.find("integrator") : m.self();
-    src.fail("too many control steps: " + fmt(duration * t.simulation.control_rate) + " (limit " +
+    src.fail("too many control steps: " + fmt(flown * t.simulation.control_rate) + " (limit " +
              fmt(kMaxControlSteps) + "); lower control_rate");
   }
   return t;

@@ -281,6 +281,53 @@ std::vector<BadCase> cases() {
   v.back().tool = Tool::kTrack;
   v.push_back(replaced("bad control rate", "control_rate: continuous", "control_rate: fast",
                        "track.integrator.control_rate", "continuous"));
+  // -- the disturbance observer (track.observer), fail_on_collision, hover_before: each value
+  // on a line of its own after `controllers`
+  const auto observer = [&](const std::string& name, const std::string& yaml,
+                            const std::string& key, const std::string& hint) {
+    v.push_back(replaced(name, "  controllers: [fb, rff]\n",
+                         "  controllers: [fb, rff, fb_dob]\n" + yaml + "\n", key, hint));
+    v.back().line += 1;
+    v.back().tool = Tool::kTrack;
+  };
+  observer("observer order 0", "  observer: {translational: {order: 0}}",
+           "track.observer.translational.order", "[1, 3]");
+  observer("observer order 4", "  observer: {rotational: {order: 4, bandwidth: 50}}",
+           "track.observer.rotational.order", "[1, 3]");
+  observer("observer bandwidth 0", "  observer: {translational: {bandwidth: 0}}",
+           "track.observer.translational.bandwidth", "> 0");
+  observer("observer bandwidth negative", "  observer: {rotational: {bandwidth: -40}}",
+           "track.observer.rotational.bandwidth", "> 0");
+  observer("observer bandwidth infinite", "  observer: {rotational: {bandwidth: .inf}}",
+           "track.observer.rotational.bandwidth", "finite");
+  observer("observer pole in the right half plane",
+           "  observer: {translational: {poles: [-10, 5, -20]}}",
+           "track.observer.translational.poles[1]", "< 0");
+  observer("observer pole on the imaginary axis",
+           "  observer: {translational: {poles: [[0, 3], -20]}}",
+           "track.observer.translational.poles[0]", "re < 0");
+  observer("observer pole pair with no imaginary part",
+           "  observer: {translational: {poles: [[-4, 0], -20]}}",
+           "track.observer.translational.poles[0]", "im != 0");
+  observer("observer poles and order disagree",
+           "  observer: {translational: {order: 3, poles: [-10, -20]}}",
+           "track.observer.translational.poles", "4 poles for order 3");
+  observer("observer with one pole", "  observer: {translational: {poles: [-10]}}",
+           "track.observer.translational.poles", "2 to 4 poles");
+  observer("observer bandwidth and poles", "  observer: {rotational: {bandwidth: 9, poles: [-1, -2]}}",
+           "track.observer.rotational", "not both");
+  observer("observer typo", "  observer: {translational: {bandwith: 9}}",
+           "track.observer.translational.bandwith", "did you mean 'bandwidth'");
+  observer("observer startup negative", "  observer: {startup: -0.1}",
+           "track.observer.startup", "'auto' or a duration");
+  observer("observer startup word", "  observer: {startup: soon}", "track.observer.startup",
+           "'auto' or a duration");
+  observer("fail_on_collision not a boolean", "  fail_on_collision: maybe",
+           "track.fail_on_collision", "true or false");
+  observer("hover_before negative", "  hover_before: -1", "track.hover_before", "[0, 3600]");
+  v.push_back(replaced("unknown observer controller", "[fb, rff]", "[fb, fb_dobb]",
+                       "track.controllers[1]", "did you mean 'fb_dob'"));
+  v.back().tool = Tool::kTrack;
   // -- plan files given to flatquad-track --plan
   v.push_back(with_plan_file("plan CSV with missing columns", "bad.csv", "t,x,y,z\n0,0,0,0\n0.1,0,0,0\n",
                              "header", 1, "missing 'vx'"));
@@ -315,6 +362,12 @@ std::vector<BadCase> cases() {
     d.track_args = {"--controller", "rbf"};
     d.file = "command line";
     v.push_back(d);
+    BadCase e = raw("unknown observer controller flag", kBase, "--controller", 0,
+                    "did you mean 'ff_dob'");
+    e.tool = Tool::kTrack;
+    e.track_args = {"--controller", "fb,ff_dobb"};
+    e.file = "command line";
+    v.push_back(e);
   }
   return v;
 }

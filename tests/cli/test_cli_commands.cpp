@@ -151,14 +151,18 @@ TEST_F(Commands, TrackReloadsThePlanExactlyAndTracksTheNominalPlant) {
   const CommandResult from_file = run({kTrack, kNominal, "--plan", "plan.json", "-o", "out1"});
   ASSERT_EQ(from_file.exit_code, 0) << from_file.out << from_file.err;
   EXPECT_EQ(list_dir(dir_->path() / "out1"),
-            (std::vector<std::string>{"summary.json", "track_fb.csv", "track_ff.csv",
-                                      "track_rfb.csv", "track_rff.csv"}));
+            (std::vector<std::string>{"summary.json", "track_fb.csv", "track_fb_dob.csv",
+                                      "track_ff.csv", "track_ff_dob.csv", "track_rfb.csv",
+                                      "track_rff.csv"}));
   const Csv plan = read_csv(dir_->path() / "plan.csv");
-  for (const char* name : {"fb", "ff", "rfb", "rff"}) {
+  for (const char* name : {"fb", "ff", "rfb", "rff", "fb_dob", "ff_dob"}) {
     SCOPED_TRACE(name);
     const Csv track = read_csv(dir_->path() / "out1" / ("track_" + std::string(name) + ".csv"));
+    const bool dob = std::string(name).find("dob") != std::string::npos;
     EXPECT_EQ(track.header,
-              "t,x_ref,y_ref,z_ref,x,y,z,vx,vy,vz,theta,phi,theta_dot,phi_dot,u1,u2,u3,ex,ey,ez");
+              std::string("t,x_ref,y_ref,z_ref,x,y,z,vx,vy,vz,theta,phi,theta_dot,phi_dot,u1,u2,"
+                          "u3,ex,ey,ez") +
+                  (dob ? ",dx_hat,dy_hat,dz_hat,dtheta_hat,dphi_hat" : ""));
     ASSERT_EQ(track.rows.size(), plan.rows.size());
     double worst = 0.0;
     for (std::size_t i = 0; i < track.rows.size(); ++i) {
@@ -177,21 +181,22 @@ TEST_F(Commands, TrackReloadsThePlanExactlyAndTracksTheNominalPlant) {
   }
   const YAML::Node summary = YAML::LoadFile((dir_->path() / "out1" / "summary.json").string());
   EXPECT_EQ(summary["status"].as<std::string>(), "ok");
-  ASSERT_EQ(summary["controllers"].size(), 4u);
+  ASSERT_EQ(summary["controllers"].size(), 6u);
   for (const auto& c : summary["controllers"]) {
     EXPECT_EQ(c["status"].as<std::string>(), "ok");
     EXPECT_LT(c["metrics"]["max_error_3d"].as<double>(), 1e-5);
     EXPECT_GT(c["integrator"]["steps"].as<long>(), 0);
   }
   // the stdout table has one row per controller
-  for (const char* name : {"fb ", "ff ", "rfb ", "rff "}) {
+  for (const char* name : {"fb ", "ff ", "rfb ", "rff ", "fb_dob ", "ff_dob "}) {
     EXPECT_NE(from_file.out.find(std::string("\n") + name), std::string::npos) << from_file.out;
   }
 
   // Planning in-process gives byte-identical tracking outputs: the reload was exact.
   const CommandResult in_process = run({kTrack, kNominal, "-o", "out2", "--quiet"});
   ASSERT_EQ(in_process.exit_code, 0) << in_process.err;
-  for (const char* f : {"track_fb.csv", "track_ff.csv", "track_rfb.csv", "track_rff.csv"}) {
+  for (const char* f : {"track_fb.csv", "track_ff.csv", "track_rfb.csv", "track_rff.csv",
+                        "track_fb_dob.csv", "track_ff_dob.csv"}) {
     EXPECT_EQ(read_file(dir_->path() / "out2" / f), read_file(dir_->path() / "out1" / f)) << f;
   }
   // and the track summary reloads as a plan too
@@ -202,6 +207,64 @@ TEST_F(Commands, TrackReloadsThePlanExactlyAndTracksTheNominalPlant) {
             (std::vector<std::string>{"summary.json", "track_rff.csv"}));
   EXPECT_EQ(read_file(dir_->path() / "out3" / "track_rff.csv"),
             read_file(dir_->path() / "out1" / "track_rff.csv"));
+}
+
+TEST_F(Commands, ObserverControllersWriteTheirEstimatesAndEveryRunItsClearance) {
+  // The nominal plan, flown by fb_dob and fb under a constant side force, with a sphere placed on
+  // the planned path after planning (so the flight must collide with it).
+  ASSERT_EQ(first_.exit_code, 0);
+  const std::string obstacle =
+      "  obstacles:\n    - {name: ball, center: [1.5, 1.0, 1.5], semi_axes: [0.3, 0.3, 0.3], "
+      "exponents: [2, 2, 2]}\n  solver:";
+  std::string text = read_file(kNominal);
+  auto replace = [&](const std::string& from, const std::string& to) {
+    const auto pos = text.find(from);
+    ASSERT_NE(pos, std::string::npos) << from;
+    text.replace(pos, from.size(), to);
+  };
+  replace("  solver:", obstacle);
+  replace("disturbances: {x: \"0\"", "disturbances: {x: \"0.25\"");
+  replace("  controllers: [fb, ff, rfb, rff, fb_dob, ff_dob]", "  controllers: [fb, fb_dob]");
+  write_file(dir_->path() / "ball.yaml", text);
+  const CommandResult r = run({kTrack, "ball.yaml", "--plan", "plan.json", "-o", "ball"});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;  // a collision alone is reported, not a failure
+  EXPECT_NE(r.err.find("warning: fb_dob: the flown path entered ball"), std::string::npos) << r.err;
+  const Csv dob = read_csv(dir_->path() / "ball" / "track_fb_dob.csv");
+  EXPECT_EQ(dob.header,
+            "t,x_ref,y_ref,z_ref,x,y,z,vx,vy,vz,theta,phi,theta_dot,phi_dot,u1,u2,u3,ex,ey,ez,"
+            "dx_hat,dy_hat,dz_hat,dtheta_hat,dphi_hat");
+  EXPECT_EQ(read_csv(dir_->path() / "ball" / "track_fb.csv").header.find("dx_hat"),
+            std::string::npos);
+  // the estimate of the 0.25 N side force, in newtons, once converged
+  EXPECT_NEAR(dob.rows.back()[dob.column("dx_hat")], 0.25, 1e-6);
+  EXPECT_NEAR(dob.rows.back()[dob.column("dy_hat")], 0.0, 1e-6);
+  const YAML::Node summary = YAML::LoadFile((dir_->path() / "ball" / "summary.json").string());
+  for (const auto& c : summary["controllers"]) {
+    SCOPED_TRACE(c["name"].as<std::string>());
+    EXPECT_EQ(c["status"].as<std::string>(), "collided");
+    EXPECT_TRUE(c["ok"].as<bool>());
+    const YAML::Node cl = c["clearance"];
+    EXPECT_TRUE(cl["collided"].as<bool>());
+    EXPECT_EQ(cl["obstacle"].as<std::string>(), "ball");
+    // the sphere's depth: 0.3 m minus the flown path's closest distance to its centre
+    const Csv csv = read_csv(dir_->path() / "ball" / ("track_" + c["name"].as<std::string>() + ".csv"));
+    double closest = 1e9;
+    for (const auto& row : csv.rows) {
+      closest = std::min(closest, std::hypot(row[4] - 1.5, row[5] - 1.0, row[6] - 1.5));
+    }
+    // half a sample spacing at most (about 1 cm at 100 Hz), and never more than at a sample
+    EXPECT_NEAR(cl["min_distance"].as<double>(), closest - 0.3, 6e-3);
+    EXPECT_LE(cl["min_distance"].as<double>(), closest - 0.3 + 1e-12);
+    EXPECT_EQ(cl["obstacles"].size(), 1u);
+    EXPECT_EQ(cl["box_violation"]["max"].as<double>(), 0.0);
+  }
+  // fail_on_collision turns the collision into exit code 1, with the outputs written
+  replace("  controllers: [fb, fb_dob]", "  controllers: [fb, fb_dob]\n  fail_on_collision: true");
+  write_file(dir_->path() / "ball-fail.yaml", text);
+  const CommandResult f = run({kTrack, "ball-fail.yaml", "--plan", "plan.json", "-o", "ball2"});
+  EXPECT_EQ(f.exit_code, 1) << f.out << f.err;
+  EXPECT_NE(f.err.find("track.fail_on_collision is set"), std::string::npos) << f.err;
+  EXPECT_TRUE(fs::exists(dir_->path() / "ball2" / "summary.json"));
 }
 
 TEST_F(Commands, TrackFromThePlanCsvIsCloseButWarns) {

@@ -25,3 +25,7 @@ if(TARGET flatquad::cvode)
   flatquad_add_test(test_observer_closed_loop LABEL fast SOURCES test_observer_closed_loop.cpp
     LIBS flatquad::cvode)
 endif()
+if(TARGET flatquad::cvode)
+  flatquad_add_test(test_flown_path_clearance LABEL fast SOURCES test_flown_path_clearance.cpp
+    LIBS flatquad::cvode)
+endif()

@@ -46,6 +46,11 @@ class ObserverTracker {
     return observer_controller_.step(t, measured, tracker_.reference_jet(t));
   }
 
+  /// The same with another reference jet for this tick (a hold, a splice).
+  ControlOutput step(double t, const State& measured, const ReferenceJet& Fd) noexcept {
+    return observer_controller_.step(t, measured, Fd);
+  }
+
   void set_applied_input(const Input& u) noexcept { observer_controller_.set_applied_input(u); }
   const ObserverState& state() const noexcept { return observer_controller_.state(); }
   DisturbanceEstimate estimate() const noexcept { return observer_controller_.estimate(); }

@@ -137,6 +137,8 @@ inline void validate_simulation_options(const PlantOptions& plant, const Simulat
               std::to_string(sim.control_rate));
   require(std::isfinite(sim.duration) && sim.duration >= 0.0,
           "duration: expected a duration >= 0 s, got " + std::to_string(sim.duration));
+  require(std::isfinite(sim.hover_before) && sim.hover_before >= 0.0,
+          "hover_before: expected a duration >= 0 s, got " + std::to_string(sim.hover_before));
   require(std::isfinite(sim.divergence_limit) && sim.divergence_limit >= 0.0,
           "divergence_limit: expected a limit >= 0 m, got " + std::to_string(sim.divergence_limit));
 }
@@ -210,16 +212,26 @@ class StatelessLoop {
   explicit StatelessLoop(const TrajectoryTracker<Reference>& tracker) : tracker_(tracker) {}
   const TrajectoryTracker<Reference>& tracker() const { return tracker_; }
   int ode_states(bool /*sampled*/) const { return 0; }
+  /// Before `until` the controller is given the jet `held` instead of the reference's.
+  void hold(double until, const ReferenceJet& held) {
+    hold_until_ = until;
+    held_ = held;
+  }
   void start(double /*t0*/, const State& /*measured*/, double* /*z*/) {}
   ControlOutput continuous(double t, const State& measured, const double* /*z*/,
                            double* /*z_dot*/) const noexcept {
+    if (t < hold_until_) return tracker_.controller()(held_, measured);
     return tracker_(t, measured);
   }
-  ControlOutput sampled(double t, const State& measured) noexcept { return tracker_(t, measured); }
+  ControlOutput sampled(double t, const State& measured) noexcept {
+    return continuous(t, measured, nullptr, nullptr);
+  }
   double switch_time() const { return -std::numeric_limits<double>::infinity(); }
 
  private:
   const TrajectoryTracker<Reference>& tracker_;
+  double hold_until_ = -std::numeric_limits<double>::infinity();
+  ReferenceJet held_ = ReferenceJet::Zero();
 };
 
 /// The loop's view of an ObserverTracker: continuous mode, the observer state is part of the ODE
@@ -232,6 +244,10 @@ class ObserverLoop {
       : observer_tracker_(tracker), initial_(initial) {}
   const TrajectoryTracker<Reference>& tracker() const { return observer_tracker_.tracker(); }
   int ode_states(bool sampled) const { return sampled ? 0 : kMaxObserverStates; }
+  void hold(double until, const ReferenceJet& held) {
+    hold_until_ = until;
+    held_ = held;
+  }
   /// The end of the observer's start-up phase (the ODE changes there), or -infinity.
   double switch_time() const {
     const double s = observer_tracker_.observer().startup();
@@ -248,7 +264,9 @@ class ObserverLoop {
   ControlOutput continuous(double t, const State& measured, const double* z,
                            double* z_dot) const noexcept {
     const Eigen::Map<const ObserverState> zhat(z);
-    const ControlOutput o = observer_tracker_.law(t, measured, zhat);
+    const ControlOutput o =
+        t < hold_until_ ? observer_tracker_.observer_controller().law(held_, measured, zhat)
+                        : observer_tracker_.law(t, measured, zhat);
     if (z_dot && o.status == ControlStatus::kOk) {
       Eigen::Map<ObserverState> rate(z_dot);
       rate = observer_tracker_.observer().rate(zhat, measured, o.u,
@@ -257,6 +275,7 @@ class ObserverLoop {
     return o;
   }
   ControlOutput sampled(double t, const State& measured) noexcept {
+    if (t < hold_until_) return observer_tracker_.step(t, measured, held_);
     return observer_tracker_.step(t, measured);
   }
 
@@ -264,6 +283,8 @@ class ObserverLoop {
   ObserverTracker<Reference> observer_tracker_;
   DisturbanceEstimate initial_;
   double t0_ = 0.0;
+  double hold_until_ = -std::numeric_limits<double>::infinity();
+  ReferenceJet held_ = ReferenceJet::Zero();
 };
 
 template <class Loop>
@@ -307,9 +328,20 @@ SimulationResult detail::run_closed_loop(Loop& loop, const PlantOptions& plant,
   const double t_end = t0 + duration;
   const bool sampled = sim.control_rate > 0.0;
   const double delta_l = plant.arm_length_error * vehicle.arm_length;  // Delta_l of (66)-(67)
+  // With a hover before the mission the run starts at ts < t0 (SimulationOptions::hover_before),
+  // the controller holding the reference's initial position until t0.
+  const bool hover = sim.hover_before > 0.0;
+  const double ts = t0 - sim.hover_before;
 
   const FlatnessMap map(vehicle);
-  const FlatStateInput start = map(tracker.reference().template jet<4>(t0));
+  FlatJetN<4> initial_jet = tracker.reference().template jet<4>(t0);
+  if (hover) {
+    initial_jet.rightCols<4>().setZero();
+    ReferenceJet held = ReferenceJet::Zero();
+    held.col(0) = initial_jet.col(0);
+    loop.hold(t0, held);
+  }
+  const FlatStateInput start = map(initial_jet);
   require(start.status == FlatnessStatus::kOk,
           std::string("simulation: the reference's initial state is undefined: ") +
               to_string(start.status));
@@ -317,7 +349,7 @@ SimulationResult detail::run_closed_loop(Loop& loop, const PlantOptions& plant,
 
   const double noise_rate =
       plant.noise.rate > 0.0 ? plant.noise.rate : (sampled ? sim.control_rate : 1000.0);
-  const detail::NoiseTable noise(plant.noise, t0, t_end, noise_rate);
+  const detail::NoiseTable noise(plant.noise, ts, t_end, noise_rate);
   State noise_now = State::Zero();
 
   SimulationResult result;
@@ -432,20 +464,22 @@ SimulationResult detail::run_closed_loop(Loop& loop, const PlantOptions& plant,
   const double expected = duration * sim.output_rate + 2.0;
   if (expected < 1e7) result.samples.reserve(static_cast<std::size_t>(expected));
 
-  if (noise.enabled()) noise_now = noise.at(noise.index(t0));
-  loop.start(t0, X0 + noise_now, extra > 0 ? y.data() + kPlantStates : nullptr);
+  if (noise.enabled()) noise_now = noise.at(noise.index(ts));
+  loop.start(ts, X0 + noise_now, extra > 0 ? y.data() + kPlantStates : nullptr);
   Input u_now;
-  if (!control_at(t0, X0, y.data() + kPlantStates, u_now)) {
+  if (!control_at(ts, X0, y.data() + kPlantStates, u_now)) {
     result.statistics = integrator.statistics();
     result.metrics = detail::compute_metrics(result.samples, Eigen::Vector3d::Zero());
     return result;
   }
   held_u = u_now;
-  integrator.reset(t0, y);
-  bool running = record(t0, X0, u_now, estimate_now);
+  integrator.reset(ts, y);
+  // Without a hover the first sample is the start; with one, the first output time is t0.
+  bool running = hover || record(t0, X0, u_now, estimate_now);
+  Eigen::Vector3d effort_at_t0 = Eigen::Vector3d::Zero();  // the hover's share, left out
 
-  long out_i = 1, ctrl_k = 1;
-  std::size_t noise_k = noise.enabled() ? noise.index(t0) + 1 : 0;
+  long out_i = hover ? 0 : 1, ctrl_k = 1;
+  std::size_t noise_k = noise.enabled() ? noise.index(ts) + 1 : 0;
   const double inf = std::numeric_limits<double>::infinity();
   // The reference's end, where its jet jumps (see the header comment); only the continuous
   // mode's right-hand side sees the reference.
@@ -453,14 +487,16 @@ SimulationResult detail::run_closed_loop(Loop& loop, const PlantOptions& plant,
   bool ref_end_ahead = !sampled && t_ref_end > t0 + tol && t_ref_end < t_end - tol;
   // The observer's switch from its start-up phase (continuous mode: the ODE changes there).
   const double t_switch = loop.switch_time();
-  bool switch_ahead = !sampled && t_switch > t0 + tol && t_switch < t_end - tol;
-  double t = t0;
+  bool switch_ahead = !sampled && t_switch > ts + tol && t_switch < t_end - tol;
+  // The end of the hover, where the reference takes over from the hold.
+  bool start_ahead = hover && !sampled;
+  double t = ts;
   while (running && t < t_end - tol) {
     const double t_out = t0 + static_cast<double>(out_i) / sim.output_rate;
-    const double t_ctrl = sampled ? t0 + static_cast<double>(ctrl_k) / sim.control_rate : inf;
+    const double t_ctrl = sampled ? ts + static_cast<double>(ctrl_k) / sim.control_rate : inf;
     const double t_noise =
-        (!sampled && noise.enabled()) ? t0 + static_cast<double>(noise_k) / noise.rate() : inf;
-    const double t_jump = ref_end_ahead ? t_ref_end : inf;
+        (!sampled && noise.enabled()) ? ts + static_cast<double>(noise_k) / noise.rate() : inf;
+    const double t_jump = start_ahead ? t0 : (ref_end_ahead ? t_ref_end : inf);
     const double t_phase = switch_ahead ? t_switch : inf;
     const double te = std::min({t_out, t_ctrl, t_noise, t_jump, t_phase, t_end});
     rhs_control_status = ControlStatus::kOk;
@@ -497,7 +533,10 @@ SimulationResult detail::run_closed_loop(Loop& loop, const PlantOptions& plant,
       switch_ahead = false;
       reinit = true;
     }
-    if (ref_end_ahead && std::abs(te - t_jump) <= tol) {
+    if (start_ahead && std::abs(te - t0) <= tol) {
+      start_ahead = false;
+      reinit = true;
+    } else if (ref_end_ahead && std::abs(te - t_jump) <= tol) {
       ref_end_ahead = false;
       reinit = true;
     }
@@ -515,6 +554,7 @@ SimulationResult detail::run_closed_loop(Loop& loop, const PlantOptions& plant,
     if (is_out || is_end) {
       Input u = held_u;
       if (!sampled && !control_at(te, X, y.data() + kPlantStates, u)) break;
+      if (hover && result.samples.empty()) effort_at_t0 = y.segment<3>(10);
       if (!record(te, X, u, estimate_now)) break;
       if (is_out) ++out_i;
     }
@@ -522,7 +562,7 @@ SimulationResult detail::run_closed_loop(Loop& loop, const PlantOptions& plant,
   if (result.ok()) result.end_time = t;
   result.statistics = integrator.statistics();
   const auto Y = integrator.state();
-  result.metrics = detail::compute_metrics(result.samples, Y.segment<3>(10));
+  result.metrics = detail::compute_metrics(result.samples, Y.segment<3>(10) - effort_at_t0);
   return result;
 }
 

@@ -50,6 +50,12 @@ struct SimulationOptions {
   /// Sampled loop only: between samples the plant under the held input is not stiff, and the
   /// input jumps at every sample, where a one-step method loses nothing (docs/performance.md).
   SampledIntegrator sampled_integrator = SampledIntegrator::kDormandPrince;
+  /// A hover before the mission [s]: the run starts this long before the reference's t0, the
+  /// vehicle at rest at the reference's initial position and the controller holding it there
+  /// (zero reference derivatives) under the same plant, disturbance and noise, as a vehicle that
+  /// took off and waited; at t0 the reference starts. Samples and metrics cover [t0, end] only.
+  /// 0: the run starts at t0 with the vehicle on the reference's initial state (the paper's).
+  double hover_before = 0.0;
 };
 
 }  // namespace flatquad
