@@ -1,6 +1,7 @@
 // Controller and closed-loop benchmarks (issue 6; figures in docs/performance.md).
 //
-//  * Step latency: each controller (FB, FF, RFB, RFF, and the vector robust form of RFB, RFF)
+//  * Step latency: each controller (FB, FF, RFB, RFF, the vector robust form of RFB, RFF, and
+//    fb_dob, ff_dob: the law alone, and ObserverTracker::step with the observer's update)
 //    timed call by call over 10^6 calls with steady_clock, reported as counters median_ns,
 //    p99_9_ns, max_ns (raw, clock reads included; clock_ns is the median of an empty timed
 //    region in the same run). "Step" is the control law on a precomputed reference jet; "Tracker"
@@ -29,6 +30,7 @@
 #include <benchmark/benchmark.h>
 
 #include "flatquad/control/flatness_controllers.hpp"
+#include "flatquad/control/observer_tracker.hpp"
 #include "flatquad/control/trajectory_tracker.hpp"
 #include "flatquad/flatness/flatness_map.hpp"
 #include "flatquad/planning/planner.hpp"
@@ -122,14 +124,17 @@ struct Variant {
   RobustForm form;
 };
 
-constexpr std::array<Variant, 6> kVariants{{
+constexpr std::array<Variant, 8> kVariants{{
     {"fb", ControllerKind::kFeedback, RobustForm::kPerAxis},
     {"ff", ControllerKind::kFeedforward, RobustForm::kPerAxis},
     {"rfb", ControllerKind::kRobustFeedback, RobustForm::kPerAxis},
     {"rff", ControllerKind::kRobustFeedforward, RobustForm::kPerAxis},
     {"rfb_vector", ControllerKind::kRobustFeedback, RobustForm::kVector},
     {"rff_vector", ControllerKind::kRobustFeedforward, RobustForm::kVector},
+    {"fb_dob", ControllerKind::kFeedbackObserver, RobustForm::kPerAxis},
+    {"ff_dob", ControllerKind::kFeedforwardObserver, RobustForm::kPerAxis},
 }};
+constexpr int kFirstObserverVariant = 6;
 
 FlatnessController make_controller(const Scenario& s, const Variant& v) {
   ControllerOptions o = s.options;
@@ -329,6 +334,38 @@ BENCHMARK(BM_Step)
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 
+/// fb_dob / ff_dob as an autopilot runs them: ObserverTracker::step at the 500 Hz tick grid, i.e.
+/// the observer's propagation over the elapsed period and its correction, the reference jet and
+/// the law. The measured states are those of the same controller's own 500 Hz flight of
+/// Simulation 1 (recorded once, outside the timed region), so the observer sees a plant that
+/// answers its inputs; the tracker restarts where the tick grid wraps around.
+void BM_ObserverTrackerStep(benchmark::State& state) {
+  const Variant& v = kVariants[static_cast<std::size_t>(state.range(0))];
+  const Scenario& s = simulation_1();
+  ObserverTracker<> tracker(s.reference, make_controller(s, v),
+                            DisturbanceObserver(VehicleParameters{}, ObserverOptions{}));
+  SimulationOptions sim;
+  sim.control_rate = 500.0;
+  sim.output_rate = 500.0;
+  const SimulationResult flight = simulate_closed_loop(tracker, s.plant, sim);
+  if (!flight.ok()) throw std::runtime_error("bench_control: " + flight.message);
+  std::vector<double> times;
+  std::vector<State> X;
+  for (const TrackingSample& sample : flight.samples) {
+    times.push_back(sample.t);
+    X.push_back(sample.state);
+  }
+  tracker.reset(times[0], X[0]);
+  measure_steps(state, v, times.size(), [&](std::size_t k) {
+    if (k == 0) tracker.reset(times[0], X[0]);
+    return tracker.step(times[k], X[k]);
+  });
+}
+BENCHMARK(BM_ObserverTrackerStep)
+    ->DenseRange(kFirstObserverVariant, kVariants.size() - 1)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+
 /// TrajectoryTracker: reference jet from the planned FlatTrajectory + control law.
 void BM_TrackerStep(benchmark::State& state) {
   const Variant& v = kVariants[static_cast<std::size_t>(state.range(0))];
@@ -354,6 +391,12 @@ void BM_ClosedLoop(benchmark::State& state) {
   const Scenario& s = state.range(0) == 0 ? simulation_1() : simulation_2();
   const Variant& v = kVariants[static_cast<std::size_t>(state.range(1))];
   const TrajectoryTracker<> tracker(s.reference, make_controller(s, v));
+  const ObserverTracker<> observer_tracker =
+      has_observer(v.kind)
+          ? ObserverTracker<>(s.reference, make_controller(s, v),
+                              DisturbanceObserver(VehicleParameters{}, ObserverOptions{}))
+          : ObserverTracker<>(s.reference, make_controller(s, kVariants[kFirstObserverVariant]),
+                              DisturbanceObserver(VehicleParameters{}, ObserverOptions{}));
   SimulationOptions sim;
   sim.control_rate = static_cast<double>(state.range(2));
   if (state.range(3) == 1) sim.sampled_integrator = SampledIntegrator::kCvode;
@@ -361,7 +404,8 @@ void BM_ClosedLoop(benchmark::State& state) {
   double wall = 0.0;
   for (auto _ : state) {
     const auto start = Clock::now();
-    r = simulate_closed_loop(tracker, s.plant, sim);
+    r = has_observer(v.kind) ? simulate_closed_loop(observer_tracker, s.plant, sim)
+                             : simulate_closed_loop(tracker, s.plant, sim);
     benchmark::ClobberMemory();
     wall += std::chrono::duration<double>(Clock::now() - start).count();
   }
@@ -384,7 +428,7 @@ void BM_ClosedLoop(benchmark::State& state) {
   state.SetLabel(label);
 }
 BENCHMARK(BM_ClosedLoop)
-    ->ArgsProduct({{0, 1}, {0, 1, 2, 3}, {0, 500}, {0}})
+    ->ArgsProduct({{0, 1}, {0, 1, 2, 3, 6, 7}, {0, 500}, {0}})
     ->Unit(benchmark::kMillisecond);
 // the sampled loop on CVODE, the baseline of the Dormand-Prince figures
 BENCHMARK(BM_ClosedLoop)->ArgsProduct({{0, 1}, {0, 3}, {500}, {1}})->Unit(benchmark::kMillisecond);

@@ -5,7 +5,7 @@
 add_executable(autopilot_loop autopilot_loop.cpp)
 target_link_libraries(autopilot_loop PRIVATE flatquad::flatquad flatquad_warnings)
 if(FLATQUAD_BUILD_TESTS)
-  foreach(controller fb ff rfb rff)
+  foreach(controller fb ff rfb rff fb_dob ff_dob)
     add_test(NAME example_autopilot_loop_${controller} COMMAND autopilot_loop ${controller})
     set_tests_properties(example_autopilot_loop_${controller} PROPERTIES LABELS fast)
   endforeach()

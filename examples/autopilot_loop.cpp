@@ -2,12 +2,17 @@
 // autopilot runs it.
 //
 // The controller object is built once (vehicle parameters, gains, robust options, reference
-// trajectory); each tick reads the measured state, calls tracker(t, X) (noexcept, no allocation)
-// and holds the inputs for 2 ms. The "plant" here is the uncertain model (63)-(67) integrated by
-// fixed-step RK4 between ticks, with a 20 % arm-length error, a small wind force and measurement
-// noise, so the example needs nothing but the header-only library.
+// trajectory); each tick reads the measured state, calls the step (noexcept, no allocation) and
+// holds the inputs for 2 ms. The four laws of the paper are stateless: tracker(t, X). fb_dob and
+// ff_dob carry a disturbance observer, so their tracker has a state: reset(t0, X) once, then
+// step(t, X) at every tick, which propagates the observer over the elapsed time under the input
+// it returned last, corrects it with the measurement and runs the law (an autopilot whose
+// actuators saturate would also call set_applied_input). The "plant" here is the uncertain model
+// (63)-(67) integrated by fixed-step RK4 between ticks, with a 20 % arm-length error, a wind
+// force with a steady part, a torque disturbance and measurement noise, so the example needs
+// nothing but the header-only library.
 //
-//   autopilot_loop [controller]     controller: fb, ff, rfb (default), rff
+//   autopilot_loop [controller]     controller: fb, ff, rfb (default), rff, fb_dob, ff_dob
 //
 // Exit code 0 when the run completes with every step ok and the final position error is below
 // 0.1 m.
@@ -17,10 +22,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 #include <random>
 #include <vector>
 
 #include <flatquad/control/flatness_controllers.hpp>
+#include <flatquad/control/observer_tracker.hpp>
 #include <flatquad/control/trajectory_tracker.hpp>
 #include <flatquad/flatness/flatness_map.hpp>
 #include <flatquad/model/quadrotor_model.hpp>
@@ -49,10 +56,9 @@ FlatTrajectory make_reference() {
 }
 
 ControllerKind parse_kind(const char* name) {
-  if (std::strcmp(name, "fb") == 0) return ControllerKind::kFeedback;
-  if (std::strcmp(name, "ff") == 0) return ControllerKind::kFeedforward;
-  if (std::strcmp(name, "rff") == 0) return ControllerKind::kRobustFeedforward;
-  return ControllerKind::kRobustFeedback;
+  ControllerKind kind = ControllerKind::kRobustFeedback;
+  controller_kind_from_string(name, &kind);
+  return kind;
 }
 
 }  // namespace
@@ -67,6 +73,13 @@ int main(int argc, char** argv) {
 
   // Built once, before the loop (this is where anything is allocated or thrown).
   const TrajectoryTracker<> tracker(make_reference(), FlatnessController(kind, vehicle, options));
+  // fb_dob, ff_dob: the same law with the disturbance observer (track.observer's defaults).
+  const bool observer = has_observer(kind);
+  std::optional<ObserverTracker<>> observer_tracker;
+  if (observer) {
+    observer_tracker.emplace(make_reference(), FlatnessController(kind, vehicle, options),
+                             DisturbanceObserver(vehicle, ObserverOptions{}));
+  }
 
   const double rate = 500.0, dt = 1.0 / rate;
   const int substeps = 8;
@@ -75,6 +88,7 @@ int main(int argc, char** argv) {
     Disturbance d = Disturbance::Zero();
     d[0] = 0.05 * std::sin(1.3 * t);  // N
     d[1] = 0.05;
+    d[3] = 0.01;  // N at the arm: a steady pitch torque
     return d;
   };
   std::mt19937 rng(7);
@@ -82,6 +96,7 @@ int main(int argc, char** argv) {
 
   State X = FlatnessMap(vehicle)(tracker.reference().jet<4>(0.0)).state;
   X[state_index::kX] += 0.05;  // start 5 cm off
+  if (observer) observer_tracker->reset(0.0, X);
   const int ticks = static_cast<int>(std::lround(tracker.reference().tf() * rate));
   std::vector<double> step_ns;
   step_ns.reserve(static_cast<std::size_t>(ticks));
@@ -93,7 +108,8 @@ int main(int argc, char** argv) {
       measured[i] += 1e-4 * noise(rng);
 
     const auto begin = std::chrono::steady_clock::now();
-    const ControlOutput out = tracker(t, measured);  // the real-time step
+    const ControlOutput out =  // the real-time step
+        observer ? observer_tracker->step(t, measured) : tracker(t, measured);
     const auto end = std::chrono::steady_clock::now();
     step_ns.push_back(std::chrono::duration<double, std::nano>(end - begin).count());
 
@@ -128,5 +144,12 @@ int main(int argc, char** argv) {
               to_string(kind), rate, tracker.reference().tf(), max_error, final_error);
   std::printf("step time (incl. clock overhead): median %.0f ns, max %.0f ns over %d steps\n",
               step_ns[step_ns.size() / 2], step_ns.back(), ticks);
+  if (observer) {
+    const Eigen::Matrix<double, 5, 1> d =
+        observer_tracker->estimate().in_disturbance_units(vehicle);
+    std::printf("disturbance estimate at the end: d_x %.4f N, d_y %.4f N, d_z %.4f N, "
+                "d_theta %.4f N, d_phi %.4f N\n",
+                d[0], d[1], d[2], d[3], d[4]);
+  }
   return final_error < 0.1 ? 0 : 1;
 }

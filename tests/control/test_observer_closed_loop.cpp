@@ -120,6 +120,37 @@ TEST(ObserverClosedLoop, FbOffsetUnderAConstantForceIsTheAnalyticOne) {
   EXPECT_NEAR(r.samples.back().error[2], 0.0, 1e-9);
 }
 
+TEST(ObserverClosedLoop, AHoverBeforeTheMissionStartsItFromWhereTheDisturbanceLeftTheVehicle) {
+  // 12 s of hover in a constant side force: FB starts the mission with its analytic offset
+  // K13 w / K11, fb_dob with its observer converged and no error; samples and effort cover the
+  // mission only.
+  const VehicleParameters vehicle;
+  Disturbance d;
+  d << 0.3, 0.0, 0.0, 0.0, 0.0;
+  const Hover hover{3.0};
+  SimulationOptions sim;
+  sim.hover_before = 12.0;
+  const FeedbackGains K;
+  const TrajectoryTracker<Hover> fb(hover, FeedbackController(vehicle));
+  const SimulationResult a = simulate_closed_loop(fb, constant_disturbance(d), sim);
+  ASSERT_TRUE(a.ok()) << a.message;
+  EXPECT_DOUBLE_EQ(a.samples.front().t, 0.0);
+  EXPECT_EQ(a.samples.size(), 301u);
+  EXPECT_NEAR(a.samples.front().error[0], K.x[2] * d[0] / vehicle.mass / K.x[0], 1e-6);
+  // the effort is the mission's: hovering with the tilted thrust for 3 s, u1 = M sqrt(g^2 + w^2)
+  const double u1 = vehicle.mass * std::hypot(vehicle.gravity, d[0] / vehicle.mass);
+  EXPECT_NEAR(a.metrics.control_effort[0], u1 * u1 * 3.0, 1e-4 * u1 * u1 * 3.0);
+  for (const bool sampled : {false, true}) {
+    sim.control_rate = sampled ? 500.0 : 0.0;
+    const SimulationResult b = simulate_closed_loop(
+        observer_tracker(hover, ControllerKind::kFeedbackObserver, vehicle), constant_disturbance(d),
+        sim);
+    ASSERT_TRUE(b.ok()) << b.message;
+    EXPECT_LT(b.metrics.max_error_3d, 1e-6) << (sampled ? "sampled" : "continuous");
+    EXPECT_NEAR(b.samples.front().estimate[0], d[0] / vehicle.mass, 1e-8);
+  }
+}
+
 /// Amplitude of the steady estimation error w - what of the observer `o` for a sinusoid of
 /// amplitude 1 at angular frequency omega: the error ODE e' = (A - L C) e + e_m w^(m) in the
 /// frequency domain, |[(j omega I - (A - L C))^-1 e_m]_1| omega^m.
