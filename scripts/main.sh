@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job from a fresh clone: installs what is missing, builds the two tools, plans and tracks
-# the paper's Simulation 1 and the two Simulation 2 cases (minimum time, minimum effort), draws the
+# the paper's Simulation 1 and the two Simulation 2 cases (minimum time, minimum effort) with the
+# six controllers, and Simulation 1 once more after a hover in its disturbance, draws the
 # paper's Figures 5-15, a 3-D view and an overview sheet, and ends by printing where the figures
 # and CSV files are and a table of the tracking metrics per controller.
 #
@@ -40,6 +41,13 @@ plan_and_track() {
 plan_and_track paper-sim1
 plan_and_track paper-sim2-min-time
 plan_and_track paper-sim2-min-effort
+# Simulation 1 after a hover in the same disturbance (the same plan, reused)
+step="tracking paper-sim1-hover (scenarios/paper-sim1-hover.yaml) with paper-sim1's plan"
+echo "== $step"
+rm -rf "$out/paper-sim1-hover"
+"$bin/flatquad-track" scenarios/paper-sim1-hover.yaml --plan "$out/paper-sim1/plan.json" \
+  -o "$out/paper-sim1-hover"
+cp "$out/paper-sim1/plan.csv" "$out/paper-sim1/plan.json" "$out/paper-sim1-hover/"
 
 step="drawing the figures"
 echo "== $step"
@@ -50,17 +58,18 @@ step="printing the summary"
 echo
 echo "Figures (PNG and SVG) in $out/figures/:"
 echo "  overview.png                      one sheet with the main panels"
-echo "  fig05..fig10_*                    x, y, z and their velocities, desired vs FB, FF, RFB, RFF"
+echo "  fig05..fig10_*                    x, y, z and their velocities, desired vs the six controllers"
 echo "  fig11_attitude, fig12_angular_rates"
-echo "  fig13_path_xy                     the path, the obstacles as the constraints see them"
+echo "  fig13_path_xy                     the path, the obstacles as the constraints see them, each"
+echo "                                    flown path's closest approach to an obstacle"
 echo "  fig14_min_time, fig15_min_effort  Simulation 2"
 echo "  fig16_path_3d                     3-D view"
 echo "CSV and JSON:"
-for scenario in paper-sim1 paper-sim2-min-time paper-sim2-min-effort; do
-  echo "  $out/$scenario/: plan.csv, plan.json, track_{fb,ff,rfb,rff}.csv, summary.json"
+for scenario in paper-sim1 paper-sim2-min-time paper-sim2-min-effort paper-sim1-hover; do
+  echo "  $out/$scenario/: plan.csv, plan.json, track_{fb,ff,rfb,rff,fb_dob,ff_dob}.csv, summary.json"
 done
 echo
 "$python" scripts/plot_figures.py --table "$out/paper-sim1" "$out/paper-sim2-min-time" \
-  "$out/paper-sim2-min-effort"
+  "$out/paper-sim2-min-effort" "$out/paper-sim1-hover"
 echo
 echo "What each number means and how it compares with the paper: docs/reproduction.md"

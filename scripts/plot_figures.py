@@ -49,12 +49,14 @@ import numpy as np  # noqa: E402
 
 # ---- Styles and sizes ---------------------------------------------------------------------------
 
-CONTROLLER_ORDER = ["fb", "ff", "rfb", "rff"]
+CONTROLLER_ORDER = ["fb", "ff", "rfb", "rff", "fb_dob", "ff_dob"]
 CONTROLLER_STYLE = {
     "fb": dict(color="tab:blue", linestyle=(0, (5, 2)), label="FB"),
     "ff": dict(color="tab:green", linestyle=(0, (1, 1.5)), label="FF"),
     "rfb": dict(color="tab:orange", linestyle="-", label="RFB"),
     "rff": dict(color="tab:red", linestyle=(0, (6, 2, 1, 2)), label="RFF"),
+    "fb_dob": dict(color="tab:purple", linestyle="-", label="FB+DOB"),
+    "ff_dob": dict(color="tab:cyan", linestyle=(0, (3, 1, 1, 1)), label="FF+DOB"),
 }
 DESIRED_STYLE = dict(color="black", linewidth=2.2, alpha=0.55, label="desired (plan)")
 
@@ -184,6 +186,16 @@ class Run:
 
     def horizon(self):
         return float(self.plan["t"][-1] - self.plan["t"][0])
+
+    def clearance(self, c):
+        """(distance [m], time [s]) of controller c's flown path to the closest nominal obstacle,
+        from summary.json, or None."""
+        s = self.status.get(c) or {}
+        cl = s.get("clearance") or {}
+        d, t = cl.get("min_distance"), cl.get("t")
+        if isinstance(d, (int, float)) and isinstance(t, (int, float)):
+            return float(d), float(t)
+        return None
 
     def label(self, c):
         style = CONTROLLER_STYLE.get(c, dict(label=c.upper()))
@@ -428,6 +440,20 @@ def draw_path_xy(ax, run, legend_ax=None, title=True, markersize=4):
             style = dict(CONTROLLER_STYLE[c])
             style["label"] = run.label(c)
             ax.plot(run.tracks[c]["x"], run.tracks[c]["y"], linewidth=1.2, zorder=4, **style)
+    # each flown path's closest approach to a nominal obstacle (summary.json "clearance")
+    for c in CONTROLLER_ORDER:
+        approach = run.clearance(c)
+        if c not in run.tracks or approach is None:
+            continue
+        d, t = approach
+        tr = run.tracks[c]
+        collided = d < 0.0
+        ax.plot(np.interp(t, tr["t"], tr["x"]), np.interp(t, tr["t"], tr["y"]),
+                "X" if collided else "D", color=CONTROLLER_STYLE[c]["color"],
+                markersize=markersize + (3 if collided else 1), markeredgecolor="black",
+                markeredgewidth=0.6, linestyle="none", zorder=7,
+                label=f"{CONTROLLER_STYLE[c]['label']} flown: {d:+.3f} m"
+                      + (" (collided)" if collided else ""))
     initial, added = split_collocation(run)
     if added.size:
         ax.plot(np.interp(added, p["t"], p["x"]), np.interp(added, p["t"], p["y"]), ".",
@@ -661,15 +687,20 @@ def metrics_rows(run):
     for entry in run.track_summary.get("controllers", []):
         m = entry.get("metrics") or {}
         rms = m.get("rms_error") or [float("nan")] * 3
+        peak = m.get("max_abs_input") or [float("nan")] * 3
+        clearance = (entry.get("clearance") or {}).get("min_distance")
+        clearance = clearance if isinstance(clearance, (int, float)) else float("nan")
         rows.append([entry.get("name", "?").upper(), *(f"{v:.3g}" for v in rms),
                      f"{m.get('rms_error_3d', float('nan')):.3g}",
                      f"{m.get('max_error_3d', float('nan')):.3g}",
                      f"{m.get('rms_velocity_error', float('nan')):.3g}",
+                     *(f"{v:.3g}" for v in peak), f"{clearance:.3g}",
                      entry.get("status", "?")])
     return rows
 
 
-METRIC_HEADER = ["ctrl", "rms ex", "rms ey", "rms ez", "rms 3-D", "max 3-D", "rms ev", "status"]
+METRIC_HEADER = ["ctrl", "rms ex", "rms ey", "rms ez", "rms 3-D", "max 3-D", "rms ev",
+                 "max u1", "max u2", "max u3", "clear", "status"]
 
 
 def figure_overview(sim1, min_time, min_effort):
@@ -700,9 +731,10 @@ def figure_overview(sim1, min_time, min_effort):
             continue
         rows = metrics_rows(run)
         if rows:
-            lines.append(f"{label} ({run.name}), position error [m]")
-            lines.append("  ".join(f"{h:>7}" for h in METRIC_HEADER[:7]))
-            lines.extend("  ".join(f"{v:>7}" for v in r[:7]) for r in rows)
+            lines.append(f"{label} ({run.name}), position error and clearance [m]")
+            keep = [0, 1, 2, 3, 4, 5, 10]  # ctrl, rms per axis and 3-D, max 3-D, clearance
+            lines.append(" ".join(f"{METRIC_HEADER[i]:>7}" for i in keep))
+            lines.extend(" ".join(f"{r[i]:>7}" for i in keep) for r in rows)
             lines.append("")
     ax.text(0.0, 1.0, "\n".join(lines) or "no tracking summary", family="monospace",
             fontsize=7.5, va="top", ha="left", transform=ax.transAxes)
@@ -736,7 +768,8 @@ def render(args):
         controllers = [c.strip().lower() for c in args.controllers.split(",") if c.strip()]
         unknown = [c for c in controllers if c not in CONTROLLER_ORDER]
         if unknown:
-            raise FigureError(f"--controllers: expected some of fb,ff,rfb,rff, got {unknown}")
+            raise FigureError(f"--controllers: expected some of {','.join(CONTROLLER_ORDER)}, "
+                              f"got {unknown}")
     sim1 = Run(args.sim1, controllers)
     min_time = Run(args.min_time, controllers) if args.min_time else None
     min_effort = Run(args.min_effort, controllers) if args.min_effort else None
@@ -785,11 +818,14 @@ def print_table(directories):
         run = Run(d)
         rows = metrics_rows(run)
         horizon = run.horizon()
-        print(f"{run.name} ({d}), horizon {horizon:.3f} s: position errors [m], velocity [m/s]")
+        print(f"{run.name} ({d}), horizon {horizon:.3f} s: position errors [m], velocity [m/s], "
+              f"peak inputs [N, N m, N m], clear = the flown path's smallest distance to a "
+              f"nominal obstacle [m]")
         if not rows:
             print("  (no summary.json)")
             continue
-        widths = [max(len(str(r[i])) for r in rows + [METRIC_HEADER]) for i in range(8)]
+        widths = [max(len(str(r[i])) for r in rows + [METRIC_HEADER])
+                  for i in range(len(METRIC_HEADER))]
         print("  " + "  ".join(h.rjust(w) for h, w in zip(METRIC_HEADER, widths)))
         for r in rows:
             print("  " + "  ".join(str(v).rjust(w) for v, w in zip(r, widths)))

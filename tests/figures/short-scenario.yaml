@@ -24,7 +24,7 @@ plan:
   solver: {name: ipopt, tolerance: 1.0e-8, max_iterations: 300}
   verify: {points_per_interval: 50, refine: true, on_violation: fail}
 track:
-  controllers: [fb, ff, rfb, rff]
+  controllers: [fb, ff, rfb, rff, fb_dob, ff_dob]
   gains: {x: [625, 500, 150, 20], y: [625, 500, 150, 20], z: [25, 10]}
   robust: {alpha: 0.2, beta: 0.5, epsilon: 0.1, Q: identity, form: per_axis, saturation: boundary_layer}
   plant:

@@ -41,7 +41,7 @@ SIZES = {
 }
 DPI = 80
 CONTROLLER_RGB = {"fb": (31, 119, 180), "ff": (44, 160, 44), "rfb": (255, 127, 14),
-                  "rff": (214, 39, 40)}
+                  "rff": (214, 39, 40), "fb_dob": (148, 103, 189), "ff_dob": (23, 190, 207)}
 
 failures = []
 
@@ -127,7 +127,7 @@ def main():
          os.path.join(runs, "plan.json"), "--quiet"])
     run([args.track, args.scenario, "--plan", os.path.join(runs, "plan.json"), "-o", runs,
          "--quiet"])
-    controllers = ["fb", "ff", "rfb", "rff"]
+    controllers = ["fb", "ff", "rfb", "rff", "fb_dob", "ff_dob"]
 
     # Every figure, no display: Sim 1 and both Sim 2 roles from the same short run.
     p = run([sys.executable, PLOT, "--sim1", runs, "--min-time", runs, "--min-effort", runs,
@@ -141,14 +141,15 @@ def main():
         check_png(name, os.path.join(figures, f"{name}.png"), controllers)
     with open(os.path.join(runs, "plan.json"), encoding="utf-8") as f:
         plan = json.load(f)
-    legend = ["desired (plan)", "FB", "FF", "RFB", "RFF"]
+    legend = ["desired (plan)", "FB", "FF", "RFB", "RFF", "FB+DOB", "FF+DOB"]
     texts = {n: legend + ["t [s]"] for n in SIZES if n.startswith("fig0") or n.startswith("fig1")}
     texts["fig05_position_x"] += ["x [m]"]
     texts["fig06_position_y"] += ["y [m]"]
     texts["fig07_position_z"] += ["z [m]"]
     points = plan["collocation"]["points"]
     texts["fig13_path_xy"] = legend + ["x [m]", "y [m]", f"collocation points ({points})",
-                                       "post", "crate", "distance margin 0.1 m"]
+                                       "post", "crate", "distance margin 0.1 m",
+                                       "FB+DOB flown: "]
     texts["fig14_min_time"] += ["[N]", "[N m]", "[deg/s]", "bound"]
     texts["fig16_path_3d"] = legend + ["x [m]", "y [m]", "z [m]"]
     texts["overview"] = ["x [m]", "t [s]"]
@@ -191,9 +192,15 @@ def main():
                figures], expect=2)
     check("expected a run directory" in bad.stderr, f"bad input message: {bad.stderr!r}")
     table = run([sys.executable, PLOT, "--table", runs]).stdout
-    rows = [line for line in table.splitlines() if line.split()[:1] in (["FB"], ["FF"],
-                                                                        ["RFB"], ["RFF"])]
-    check(len(rows) == 4, f"--table: expected 4 controller rows, got {len(rows)}:\n{table}")
+    names = [["FB"], ["FF"], ["RFB"], ["RFF"], ["FB_DOB"], ["FF_DOB"]]
+    rows = [line for line in table.splitlines() if line.split()[:1] in names]
+    check(len(rows) == 6, f"--table: expected 6 controller rows, got {len(rows)}:\n{table}")
+    # the table's clearance is the summary's
+    with open(os.path.join(runs, "summary.json"), encoding="utf-8") as f:
+        summary = json.load(f)
+    for entry, line in zip(summary["controllers"], rows):
+        d = entry["clearance"]["min_distance"]
+        check(line.split()[-2] == f"{d:.3g}", f"--table clearance {line.split()[-2]} != {d:.3g}")
 
     if failures:
         print(f"{len(failures)} check(s) failed", file=sys.stderr)
