@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Regenerates every table in docs/ that comes from the tools' outputs (scripts/report_tables.py):
+# runs the main job (scripts/main.sh, unless FLATQUAD_REUSE_OUT=1 and out/ is there), the
+# observer bandwidth sweeps (scripts/observer_sweep.py), then rewrites the marked tables in place.
+# Commit the result with the change that moved the numbers.
+#
+#   scripts/regenerate_docs.sh            everything
+#   scripts/regenerate_docs.sh --check    compare instead of rewriting (exit 1 when stale)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+mode=--write
+[[ "${1:-}" == "--check" ]] && mode=--check
+python=/usr/bin/python3
+out=${FLATQUAD_OUT:-out}
+if [[ "${FLATQUAD_REUSE_OUT:-0}" != "1" || ! -f "$out/paper-sim1/summary.json" ]]; then
+  FLATQUAD_OUT="$out" scripts/main.sh > /dev/null
+fi
+track=build/release/src/cli/flatquad-track
+plan=build/release/src/cli/flatquad-plan
+# the nominal plant, and Simulation 2's worst case sampled at 500 Hz (zero-order hold)
+mkdir -p "$out/nominal-tracking" "$out/repro"
+"$plan" scenarios/nominal-tracking.yaml -o "$out/nominal-tracking/plan.csv" \
+  --summary "$out/nominal-tracking/plan.json" --quiet
+"$track" scenarios/nominal-tracking.yaml --plan "$out/nominal-tracking/plan.json" \
+  -o "$out/nominal-tracking" --quiet
+sed 's/control_rate: continuous/control_rate: 500/' scenarios/paper-sim2-min-time.yaml \
+  > "$out/repro/paper-sim2-min-time-500hz.yaml"
+"$track" "$out/repro/paper-sim2-min-time-500hz.yaml" --plan "$out/paper-sim2-min-time/plan.json" \
+  -o "$out/repro/paper-sim2-min-time-500hz" --quiet
+"$python" scripts/observer_sweep.py --track "$track" --scenario scenarios/paper-sim2-min-time.yaml \
+  --plan "$out/paper-sim2-min-time/plan.json" -o "$out/observer-sweep/paper-sim2-min-time.json"
+"$python" scripts/observer_sweep.py --track "$track" --scenario scenarios/paper-sim1-hover.yaml \
+  --plan "$out/paper-sim1/plan.json" -o "$out/observer-sweep/paper-sim1-hover.json"
+"$python" scripts/report_tables.py "$mode" docs/controllers.md docs/reproduction.md
+echo "regenerate_docs: tables ${mode#--}ed"
