@@ -114,7 +114,15 @@ TEST(ScenarioLoader, PaperSimulation1MatchesTheSharedBuilder) {
   EXPECT_EQ(t.disturbance_expressions[2], "cos(2*t)+1");
   EXPECT_EQ(t.disturbance_expressions[3], "0");
   EXPECT_EQ(t.simulation.control_rate, 0.0);
-  EXPECT_EQ(t.controllers.size(), 4u);
+  // the paper's four, and FB and FF with the disturbance observer at its defaults
+  EXPECT_EQ(t.controllers.size(), 6u);
+  EXPECT_EQ(t.controllers[4], flatquad::ControllerKind::kFeedbackObserver);
+  EXPECT_EQ(t.observer.translational.order, flatquad::ObserverOptions{}.translational.order);
+  EXPECT_EQ(t.simulation.hover_before, 0.0);
+  const cli::Scenario h =
+      cli::load_scenario_file(kScenarios + "/paper-sim1-hover.yaml", {true, true});
+  expect_same_problem(h.problem, s.problem);
+  EXPECT_EQ(h.track.simulation.hover_before, 2.0);
 }
 
 TEST(ScenarioLoader, PaperSimulation2MatchesTheSharedBuilders) {

@@ -19,13 +19,11 @@ if(TARGET flatquad::cvode)
   flatquad_add_test(test_dormand_prince LABEL fast SOURCES test_dormand_prince.cpp
     ${PROJECT_SOURCE_DIR}/tests/baseline/allocation_counter.cpp LIBS flatquad::cvode)
 endif()
-# Disturbance observer and the fb_dob / ff_dob controllers (issue 11).
+# The disturbance observer, the fb_dob / ff_dob controllers in closed loop, the flown path's
+# clearance.
 flatquad_add_test(test_disturbance_observer LABEL fast SOURCES test_disturbance_observer.cpp)
 if(TARGET flatquad::cvode)
-  flatquad_add_test(test_observer_closed_loop LABEL fast SOURCES test_observer_closed_loop.cpp
-    LIBS flatquad::cvode)
-endif()
-if(TARGET flatquad::cvode)
-  flatquad_add_test(test_flown_path_clearance LABEL fast SOURCES test_flown_path_clearance.cpp
-    LIBS flatquad::cvode)
+  foreach(name test_observer_closed_loop test_flown_path_clearance)
+    flatquad_add_test(${name} LABEL fast SOURCES ${name}.cpp LIBS flatquad::cvode)
+  endforeach()
 endif()
