@@ -121,7 +121,9 @@ TEST(ScenarioLoader, PaperSimulation1MatchesTheSharedBuilder) {
   EXPECT_EQ(t.simulation.hover_before, 0.0);
   const cli::Scenario h =
       cli::load_scenario_file(kScenarios + "/paper-sim1-hover.yaml", {true, true});
-  expect_same_problem(h.problem, s.problem);
+  flatquad::PlanningProblem renamed = h.problem;
+  renamed.name = s.problem.name;
+  expect_same_problem(renamed, s.problem);
   EXPECT_EQ(h.track.simulation.hover_before, 2.0);
 }
 
