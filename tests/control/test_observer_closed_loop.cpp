@@ -275,6 +275,45 @@ TEST(ObserverClosedLoop, WithTheRightEstimateTheErrorFollowsTheDesignedDynamics)
   }
 }
 
+TEST(ObserverClosedLoop, StartupPhaseKeepsTheUnknownInitialForceToTheDesignedResponse) {
+  // Simulation 1's start: level and at rest while d = cos(2t) + 1 N acts on x, y, z. The best an
+  // exact law can do is the designed response to the real initial acceleration error w(0):
+  // exp(H t) (0, 0, w(0), 0) per horizontal axis. With the start-up phase fb_dob stays within
+  // 25 % of that; started as a full order-3 observer from zero, the derivative states' phantom
+  // transient reaches the attitude and the error is several times larger.
+  const VehicleParameters vehicle;
+  const FlatTrajectory reference = flatquad::testing::rest_to_rest_trajectory(
+      Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(5, 11, 0), 5.0);
+  PlantOptions plant;
+  plant.arm_length_error = 0.4;
+  plant.disturbance = [](double t) {
+    Disturbance d = Disturbance::Zero();
+    d[0] = d[1] = d[2] = std::cos(2.0 * t) + 1.0;
+    return d;
+  };
+  const FeedbackGains K;
+  const Eigen::Matrix4d Hx = companion_matrix(K.x);
+  double bound = 0.0;  // the designed response's 3-D peak (x and y alike)
+  for (int k = 0; k <= 5000; ++k) {
+    const Eigen::Vector4d e0(0.0, 0.0, 2.0 / vehicle.mass, 0.0);
+    bound = std::max(bound, std::sqrt(2.0) * std::abs(((Hx * (k * 1e-3)).exp() * e0)[0]));
+  }
+  auto peak = [&](double startup) {
+    ObserverOptions o;
+    o.startup = startup;
+    const SimulationResult r = simulate_closed_loop(
+        observer_tracker(reference, ControllerKind::kFeedbackObserver, vehicle, o), plant,
+        SimulationOptions{});
+    EXPECT_TRUE(r.ok()) << r.message;
+    return r.metrics.max_error_3d;
+  };
+  const double with = peak(-1.0), without = peak(0.0);
+  std::printf("designed response %.3f m, fb_dob with start-up %.3f m, without %.3f m\n", bound,
+              with, without);
+  EXPECT_LT(with, 1.25 * bound);
+  EXPECT_GT(without, 3.0 * bound);
+}
+
 TEST(ObserverClosedLoop, SampledAt500HzTheDiscreteObserverRejectsLikeTheContinuousOne) {
   // The case: 1.2 kg, a constant 0.3 N side force plus a 0.5 N sinusoid, 500 Hz with a
   // zero-order hold. FB keeps a permanent offset; fb_dob's error after the transient is small and
