@@ -45,3 +45,34 @@ target_link_libraries(flatquad-track PRIVATE flatquad_cli_core CLI11::CLI11 flat
 if(FLATQUAD_INSTALL)
   install(TARGETS flatquad-plan flatquad-track RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
+
+# flatquad-campaign (docs/campaign.md): Monte Carlo campaigns over the two bridges above. Its
+# units are a library of their own so that the tests link them directly.
+add_library(flatquad_campaign STATIC
+  campaign_merge.cpp
+  campaign_output.cpp
+  campaign_pool.cpp
+  campaign_random.cpp
+  campaign_results.cpp
+  campaign_runner.cpp
+  campaign_scene.cpp
+  campaign_spec.cpp
+  campaign_stats.cpp
+  campaign_summary.cpp
+  campaign_tree.cpp)
+target_link_libraries(flatquad_campaign PUBLIC flatquad_cli_core PRIVATE flatquad_warnings)
+find_package(Threads REQUIRED)
+target_link_libraries(flatquad_campaign PUBLIC Threads::Threads)
+target_compile_definitions(flatquad_campaign PRIVATE
+  FLATQUAD_VERSION="${PROJECT_VERSION}"
+  FLATQUAD_PLOT_CAMPAIGN_SOURCE="${PROJECT_SOURCE_DIR}/scripts/plot_campaign.py")
+set_target_properties(flatquad_campaign PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_executable(flatquad-campaign campaign_main.cpp)
+target_link_libraries(flatquad-campaign PRIVATE flatquad_campaign CLI11::CLI11 flatquad_warnings)
+
+if(FLATQUAD_INSTALL)
+  install(TARGETS flatquad-campaign RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(FILES ${PROJECT_SOURCE_DIR}/scripts/plot_campaign.py
+    DESTINATION ${CMAKE_INSTALL_DATADIR}/flatquad)
+endif()

@@ -12,7 +12,7 @@ SimulationResult run_tracking(const TrackSpec& track, ControllerKind kind,
   for (const auto& e : track.disturbance_expressions) any = any || e != "0";
   if (any) {
     // A fresh function per run: each owns its parsers, so runs may execute in parallel.
-    const DisturbanceFunction d(track.disturbance_expressions);
+    const DisturbanceFunction d(track.disturbance_expressions, track.disturbance_constants);
     plant.disturbance = [d](double t) { return d(t); };
   } else {
     plant.disturbance = {};

@@ -62,6 +62,19 @@ std::string status_with_message(const std::string& status, const std::string& me
   return status + ": " + message;
 }
 
+std::string plan_failure_reason(const PlanResult& result) {
+  std::string why = to_string(result.status);
+  if (!result.message.empty()) return status_with_message(why, result.message);
+  if (result.status == PlanStatus::kVerificationFailed) {
+    return why + ": " + result.verification.worst.constraint + " violated at t = " +
+           format_short(result.verification.worst.time) + " s by " +
+           format_short(result.verification.worst.violation) + " (" +
+           format_short(result.verification.worst.depth) + " m deep)";
+  }
+  return why + ": " + std::string(nlp::to_string(result.solve.status)) +
+         (result.solve.message.empty() ? "" : " (" + result.solve.message + ")");
+}
+
 std::string cost_name(const CostSpec& cost) {
   switch (cost.kind) {
     case CostKind::kMinDerivative:

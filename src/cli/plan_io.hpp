@@ -85,6 +85,10 @@ LoadedPlan read_plan_file(const std::string& path);
 /// "status: message", without repeating the status when the message already starts with it.
 std::string status_with_message(const std::string& status, const std::string& message);
 
+/// Why a plan is not usable, in one line: its status and the planner's message, or the worst
+/// violation of the dense check, or the solver's own words.
+std::string plan_failure_reason(const PlanResult& result);
+
 /// Lower-case words of a cost: "min_jerk", "min_snap", "min_acceleration", "min_time",
 /// "min_effort".
 std::string cost_name(const CostSpec& cost);

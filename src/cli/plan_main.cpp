@@ -149,19 +149,7 @@ int run(int argc, char** argv) {
                        " m deep); written anyway because verify.on_violation is warn");
   }
   if (!usable) {
-    std::string why = to_string(result.status);
-    if (!result.message.empty()) {
-      why = cli::status_with_message(why, result.message);
-    } else if (result.status == PlanStatus::kVerificationFailed) {
-      why += ": " + result.verification.worst.constraint + " violated at t = " +
-             cli::format_short(result.verification.worst.time) + " s by " +
-             cli::format_short(result.verification.worst.violation) + " (" +
-             cli::format_short(result.verification.worst.depth) + " m deep)";
-    } else {
-      why += ": " + std::string(flatquad::nlp::to_string(result.solve.status)) +
-             (result.solve.message.empty() ? "" : " (" + result.solve.message + ")");
-    }
-    cli::print_error(scenario.file + ": planning failed: " + why);
+    cli::print_error(scenario.file + ": planning failed: " + cli::plan_failure_reason(result));
   }
   return exit_code;
 }

@@ -10,6 +10,7 @@
 
 #include "flatquad/control/controller_options.hpp"
 #include "flatquad/planning/planning_problem.hpp"
+#include "flatquad/simulation/disturbance_expression.hpp"
 #include "flatquad/simulation/plant_options.hpp"
 
 namespace flatquad::cli {
@@ -29,6 +30,8 @@ struct TrackSpec {
   /// muParser expressions of t for (d_x, d_y, d_z, d_theta, d_phi) [N], as written in the file;
   /// checked at load time.
   std::array<std::string, 5> disturbance_expressions{"0", "0", "0", "0", "0"};
+  /// Named constants the expressions may use (LoadOptions::disturbance_constants).
+  ExpressionConstants disturbance_constants{};
   SimulationOptions simulation;  ///< integrator, rates, duration, divergence limit
 };
 
@@ -58,6 +61,9 @@ struct LoadOptions {
   bool require_track = false; ///< flatquad-track
   /// flatquad-track planning in-process: it tracks B-spline plans, so plan.method must be flat.
   bool require_flat_method = false;
+  /// Named constants the disturbance expressions may use besides t, pi and e
+  /// (flatquad-campaign's `parameters:`); copied into TrackSpec::disturbance_constants.
+  ExpressionConstants disturbance_constants{};
 };
 
 /// Largest scenario file accepted [bytes].

@@ -658,7 +658,7 @@ void load_plant(const YamlValue& v, double horizon_hint, TrackSpec* t) {
       if (!e) continue;
       const std::string text = e->text();
       try {
-        const DisturbanceExpression expression(text, e->path());
+        const DisturbanceExpression expression(text, e->path(), t->disturbance_constants);
         for (double t : probes) {
           const double value = expression(t);
           if (!std::isfinite(value)) {
@@ -721,11 +721,13 @@ void load_integrator(const YamlValue& v, TrackSpec* t) {
   if (auto d = m.find("duration")) t->simulation.duration = d->positive();
 }
 
-TrackSpec load_track(const YamlValue& v, const PlanningProblem* plan) {
+TrackSpec load_track(const YamlValue& v, const PlanningProblem* plan,
+                     const ExpressionConstants& constants) {
   const YamlMap m = v.map({"controllers", "gains", "poles", "robust", "feedforward_reconstruction",
                            "attitude_limit", "attitude_limit_deg", "plant", "integrator",
                            "divergence_limit"});
   TrackSpec t;
+  t.disturbance_constants = constants;
   if (auto c = m.find("controllers")) {
     t.controllers.clear();
     for (const auto& item : c->items(1, 4)) {
@@ -859,7 +861,7 @@ Scenario load_root(const YamlValue& root, const std::string& file, const LoadOpt
     root.fail("missing required key 'plan'");
   }
   if (auto t = m.find("track")) {
-    s.track = load_track(*t, s.has_plan ? &s.problem : nullptr);
+    s.track = load_track(*t, s.has_plan ? &s.problem : nullptr, options.disturbance_constants);
     s.has_track = true;
   } else if (options.require_track) {
     root.fail("missing required key 'track' (flatquad-track needs a track section)");

@@ -78,4 +78,44 @@ TEST(DisturbanceExpression, CopiesAreIndependentAndFiveAxesFormAPlantDisturbance
   }
 }
 
+TEST(DisturbanceExpression, NamedConstantsEvaluateAsTheirValues) {
+  const ExpressionConstants c{{"A", 1.25}, {"w", 2.5}, {"phase_0", -0.3}};
+  const DisturbanceExpression d("A*cos(w*t + phase_0) + A", "disturbances.x", c);
+  for (double t : {0.0, 0.4, 1.7, 4.9}) {
+    EXPECT_NEAR(d(t), 1.25 * std::cos(2.5 * t - 0.3) + 1.25, 1e-14);
+  }
+  const DisturbanceExpression copy = d;  // copies keep the constants
+  EXPECT_EQ(copy(1.7), d(1.7));
+  EXPECT_EQ(copy.constants().size(), 3u);
+  const DisturbanceFunction f({"A", "w*t", "0", "0", "phase_0"}, c);
+  EXPECT_EQ(f(2.0)[0], 1.25);
+  EXPECT_EQ(f(2.0)[1], 5.0);
+  EXPECT_EQ(f(2.0)[4], -0.3);
+  // An unknown name lists the constants among what is defined.
+  try {
+    DisturbanceExpression bad("A*B", "disturbances.y", c);
+    FAIL();
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("\"B\""), std::string::npos) << what;
+    EXPECT_NE(what.find("t, pi, e and A, w and phase_0"), std::string::npos) << what;
+  }
+}
+
+TEST(DisturbanceExpression, ConstantNamesMustNotShadowTimeConstantsOrBuiltins) {
+  for (const char* name : {"t", "pi", "e", "sin", "exp", "max", "_pi", "_e"}) {
+    EXPECT_NE(constant_name_problem(name), "") << name;
+    EXPECT_NE(constant_name_problem(name).find("shadows"), std::string::npos) << name;
+    EXPECT_THROW(DisturbanceExpression("t", "disturbances.x", {{name, 1.0}}), Error) << name;
+  }
+  for (const char* name : {"", "1a", "a-b", "a b", "\xc3\xa9"}) {
+    EXPECT_NE(constant_name_problem(name), "") << name;
+  }
+  for (const char* name : {"A", "w", "phi0", "_x", "tt", "pie", "sine"}) {
+    EXPECT_EQ(constant_name_problem(name), "") << name;
+  }
+  EXPECT_THROW(DisturbanceExpression("A", "d", {{"A", 1.0}, {"A", 2.0}}), Error);  // twice
+  EXPECT_THROW(DisturbanceExpression("A", "d", {{"A", std::nan("")}}), Error);    // not finite
+}
+
 }  // namespace
