@@ -15,7 +15,7 @@ function(flatquad_add_test name)
 endfunction()
 
 # One folder per area, each with its own CMakeLists.txt calling flatquad_add_test().
-foreach(area core planning baseline control cli hardening figures)
+foreach(area core planning baseline control cli hardening figures campaign)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()
@@ -27,6 +27,9 @@ get_property(flatquad_fast_test_targets GLOBAL PROPERTY FLATQUAD_FAST_TEST_TARGE
 add_custom_target(flatquad_fast_tests DEPENDS ${flatquad_fast_test_targets})
 if(TARGET flatquad-plan AND TARGET flatquad-track)
   add_dependencies(flatquad_fast_tests flatquad-plan flatquad-track)
+endif()
+if(TARGET flatquad-campaign)
+  add_dependencies(flatquad_fast_tests flatquad-campaign)
 endif()
 
 # The installed package works for a consumer project (find_package(flatquad CONFIG)).

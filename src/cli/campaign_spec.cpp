@@ -350,7 +350,7 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
     try {
       base_file_text = read_text_file(spec.base_label, "base scenario file", kMaxScenarioBytes);
     } catch (const InputError& e) {
-      base.fail("cannot use the base scenario: " + without_location(e));
+      base.fail("cannot read the base scenario '" + spec.base_label + "': " + without_location(e));
     }
     // Errors in the base file name the base file, line and column.
     base_scenario = load_scenario_text(base_file_text, spec.base_label, load);
@@ -500,6 +500,10 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
                            "base: with set: and sample: applied (sampled keys at their central "
                            "values) the scenario is invalid: " + without_location(err));
         }
+        const std::string loader = without_location(err);
+        if (loader.find(": unknown key") != std::string::npos && is_path_prefix(path, who->steps)) {
+          throw InputError(who->where, who->label + ": unknown key path: " + loader);
+        }
         std::string with;
         for (std::size_t k = 0; k < spec.sample.size(); ++k) {
           if ("sample." + spec.sample[k].path == who->label) {
@@ -508,8 +512,7 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
                    (choice ? " (a choice item)" : " (the distribution's central value)");
           }
         }
-        throw InputError(who->where, who->label + ":" + with + " the scenario is invalid: " +
-                                         without_location(err));
+        throw InputError(who->where, who->label + ":" + with + " the scenario is invalid: " + loader);
       }
     };
     check(spec.sample.size(), 0);
