@@ -67,17 +67,24 @@ std::string draw_plots(const std::string& dir) {
     }
   }
   if (script.empty()) return "scripts/plot_campaign.py not found (set FLATQUAD_PLOT_CAMPAIGN)";
-  const std::vector<std::string> args{"python3", script, dir};
+  // Debian's interpreter first (its numpy and matplotlib), as scripts/main.sh does.
+  std::string python = "python3";
+  if (const char* env = std::getenv("FLATQUAD_PYTHON")) {
+    python = env;
+  } else if (fs::exists("/usr/bin/python3", ec)) {
+    python = "/usr/bin/python3";
+  }
+  const std::vector<std::string> args{python, script, dir};
   std::vector<char*> argv;
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
   pid_t pid = 0;
-  if (::posix_spawnp(&pid, "python3", nullptr, nullptr, argv.data(), environ) != 0) {
-    return "cannot start python3";
+  if (::posix_spawnp(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ) != 0) {
+    return "cannot start " + python;
   }
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) return "cannot wait for python3";
+    if (errno != EINTR) return "cannot wait for " + python;
   }
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     return script + " failed (exit status " +

@@ -19,7 +19,8 @@ void sort_by_run(CsvTable* table);
 void write_results(const std::string& dir, const CampaignSpec& spec, const CsvTable& table,
                    CampaignState state);
 
-/// Draws DIR/plots/ with scripts/plot_campaign.py (python3 from PATH). The script is found
+/// Draws DIR/plots/ with scripts/plot_campaign.py ($FLATQUAD_PYTHON, else /usr/bin/python3, else
+/// python3 from PATH). The script is found
 /// through $FLATQUAD_PLOT_CAMPAIGN, then next to the executable's share/flatquad/, then in the
 /// source tree the tool was built from. Returns "" when the plots were drawn, else why not.
 std::string draw_plots(const std::string& dir);
