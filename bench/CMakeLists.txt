@@ -26,3 +26,8 @@ endif()
 if(TARGET flatquad::ipopt AND TARGET flatquad::nlopt)
   flatquad_add_benchmark(bench_planner SOURCES bench_planner.cpp LIBS flatquad::ipopt flatquad::nlopt)
 endif()
+if(TARGET flatquad_campaign)
+  # flatquad-campaign's units (src/cli): the campaign's throughput and overhead
+  flatquad_add_benchmark(bench_campaign SOURCES bench_campaign.cpp LIBS flatquad_campaign)
+  target_compile_definitions(bench_campaign PRIVATE FLATQUAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -14,6 +14,7 @@ mode: track
 runs: 1000
 seed: 20260101
 set:
+  track.controllers: [fb, ff, rfb, rff]
   track.plant.disturbances.x: "A*cos(w*t + p) + A"
   track.plant.disturbances.y: "A*cos(w*t + p) + A"
   track.plant.disturbances.z: "A*cos(w*t + p) + A"

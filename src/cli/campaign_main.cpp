@@ -104,8 +104,11 @@ class Progress {
     if (quiet_) return;
     const auto now = std::chrono::steady_clock::now();
     const double since = std::chrono::duration<double>(now - last_).count();
-    if (!final && since < (tty_ ? 0.25 : 10.0)) return;
+    // A terminal: redrawn 4 times a second. Otherwise a line every 10 s when runs finished,
+    // every minute when none did (a sign of life during long runs).
+    if (!final && since < (tty_ ? 0.25 : (done != last_done_ ? 10.0 : 60.0))) return;
     last_ = now;
+    last_done_ = done;
     const double elapsed = std::chrono::duration<double>(now - start_).count();
     const double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0.0;
     const long long left = total_ - already_ - done;
@@ -141,6 +144,7 @@ class Progress {
   }
 
   long long total_, already_;
+  long long last_done_ = 0;
   bool quiet_, tty_;
   std::chrono::steady_clock::time_point start_, last_;
 };

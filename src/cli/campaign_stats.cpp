@@ -76,7 +76,8 @@ Interval wilson95(long long k, long long n) {
   const double denominator = 1.0 + z2 / nn;
   const double center = (p + z2 / (2.0 * nn)) / denominator;
   const double half = kZ95 / denominator * std::sqrt(p * (1.0 - p) / nn + z2 / (4.0 * nn * nn));
-  return {std::max(0.0, center - half), std::min(1.0, center + half)};
+  // At k = 0 and k = n one bound is exactly 0 or 1 (center - half cancels to rounding noise).
+  return {k == 0 ? 0.0 : std::max(0.0, center - half), k == n ? 1.0 : std::min(1.0, center + half)};
 }
 
 PairedComparison compare_paired(const std::vector<double>& a, const std::vector<double>& b) {

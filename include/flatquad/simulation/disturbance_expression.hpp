@@ -15,6 +15,7 @@
 
 #include <array>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <string>
 #include <utility>
@@ -55,14 +56,18 @@ inline std::string constant_name_problem(const std::string& name) {
     return "\"" + name + "\" shadows the expressions' own " +
            (name == "t" ? std::string("variable t (time)") : "constant " + name);
   }
-  const mu::Parser builtins;
-  if (builtins.GetFunDef().count(name) > 0) {
-    return "\"" + name + "\" shadows muParser's built-in function " + name + "()";
-  }
-  if (builtins.GetConst().count(name) > 0) {
-    return "\"" + name + "\" shadows muParser's built-in constant " + name;
-  }
-  return "";
+  // muParser's own names, read once from a parser (true: a function, false: a constant).
+  static const std::map<std::string, bool> builtins = [] {
+    const mu::Parser p;
+    std::map<std::string, bool> names;
+    for (const auto& f : p.GetFunDef()) names.emplace(f.first, true);
+    for (const auto& c : p.GetConst()) names.emplace(c.first, false);
+    return names;
+  }();
+  const auto it = builtins.find(name);
+  if (it == builtins.end()) return "";
+  return "\"" + name + "\" shadows muParser's built-in " +
+         (it->second ? "function " + name + "()" : "constant " + name);
 }
 
 /// One scalar expression f(t).
