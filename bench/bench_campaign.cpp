@@ -4,10 +4,12 @@
 //    FF, RFB, RFF under sampled disturbances, arm-length errors and masses) done as the tool does
 //    them: draws applied to the YAML tree, the scenario emitted and loaded by the scenario
 //    loader, four closed-loop runs, the row formatted and appended to a file, on J threads of
-//    the campaign's pool. Counter runs_per_s.
+//    the campaign's pool. Counters runs_per_s (wall clock) and cpu_ms_per_run (CPU time of the
+//    process, and of its children for the forked variant: the work, less sensitive than the
+//    wall clock to what else the machine runs).
 //  * BM_BareRuns: the same runs one by one with nothing of the campaign: the scenarios loaded
 //    beforehand (outside the timed region), then only the four closed-loop simulations of each.
-//    The campaign's overhead is BM_Campaign/jobs:1 / BM_BareRuns - 1.
+//    The campaign's overhead is BM_Campaign/jobs:1 / BM_BareRuns - 1, in cpu_ms_per_run.
 //  * BM_PlanCampaign/<solver>/jobs:J: a planning campaign (Simulation 1 with a sampled goal)
 //    with Ipopt's dense KKT solver or with MUMPS, whose solves the Ipopt adapter serializes:
 //    the speed-up from 1 to 2 jobs shows what the lock costs.
@@ -15,6 +17,7 @@
 //    side by side do), 1 thread each: no lock and no getrusage shared between the two.
 // The references are planned once, outside every timed region. Use real time (threads).
 // FLATQUAD_BENCH_SMOKE=1 (CTest smoke run) uses 4 runs instead of 48 and 24.
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -39,6 +42,34 @@ namespace {
 
 namespace cp = flatquad::cli::campaign;
 namespace fs = std::filesystem;
+
+// CPU seconds of this process and its finished children (user + system): the work, whatever
+// else the machine runs at the same time.
+double cpu_seconds() {
+  double t = 0.0;
+  for (const int who : {RUSAGE_SELF, RUSAGE_CHILDREN}) {
+    rusage u{};
+    ::getrusage(who, &u);
+    t += static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  }
+  return t;
+}
+
+// runs_per_s (wall clock) and cpu_ms_per_run over the benchmark's iterations.
+class Counters {
+ public:
+  explicit Counters(std::size_t runs) : runs_(runs), cpu0_(cpu_seconds()) {}
+  void report(benchmark::State& state) const {
+    const double n = static_cast<double>(runs_) * static_cast<double>(state.iterations());
+    state.counters["runs_per_s"] = benchmark::Counter(n, benchmark::Counter::kIsRate);
+    state.counters["cpu_ms_per_run"] = 1e3 * (cpu_seconds() - cpu0_) / n;
+  }
+
+ private:
+  std::size_t runs_;
+  double cpu0_;
+};
 
 // One BLAS thread, as the tools set it (solvers/blas_threads.hpp).
 const bool kBlasPinned = [] {
@@ -96,10 +127,9 @@ void run_campaign(const Campaign& c, const std::vector<long long>& runs, int job
 void BM_Campaign(benchmark::State& state) {
   const Campaign& c = sim1();
   const auto runs = indices(smoke() ? 4 : 48);
+  const Counters counters(runs.size());
   for (auto _ : state) run_campaign(c, runs, static_cast<int>(state.range(0)));
-  state.counters["runs_per_s"] = benchmark::Counter(
-      static_cast<double>(runs.size()) * static_cast<double>(state.iterations()),
-      benchmark::Counter::kIsRate);
+  counters.report(state);
 }
 
 void BM_BareRuns(benchmark::State& state) {
@@ -112,6 +142,7 @@ void BM_BareRuns(benchmark::State& state) {
     load.disturbance_constants = r.constants;
     scenarios.push_back(flatquad::cli::load_scenario_text(r.scenario_text, "bench", load));
   }
+  const Counters counters(runs.size());
   for (auto _ : state) {
     for (const auto& s : scenarios) {
       for (const auto kind : s.track.controllers) {
@@ -120,9 +151,7 @@ void BM_BareRuns(benchmark::State& state) {
       }
     }
   }
-  state.counters["runs_per_s"] = benchmark::Counter(
-      static_cast<double>(runs.size()) * static_cast<double>(state.iterations()),
-      benchmark::Counter::kIsRate);
+  counters.report(state);
 }
 
 const Campaign& plan_campaign(const std::string& linear_solver) {
@@ -143,10 +172,9 @@ const Campaign& plan_campaign(const std::string& linear_solver) {
 void BM_PlanCampaign(benchmark::State& state, const std::string& linear_solver) {
   const Campaign& c = plan_campaign(linear_solver);
   const auto runs = indices(smoke() ? 4 : 24);
+  const Counters counters(runs.size());
   for (auto _ : state) run_campaign(c, runs, static_cast<int>(state.range(0)));
-  state.counters["runs_per_s"] = benchmark::Counter(
-      static_cast<double>(runs.size()) * static_cast<double>(state.iterations()),
-      benchmark::Counter::kIsRate);
+  counters.report(state);
 }
 
 // The runs split into `processes` halves, each run by a forked child on one thread.
@@ -154,6 +182,7 @@ void BM_PlanCampaignProcesses(benchmark::State& state, const std::string& linear
   const Campaign& c = plan_campaign(linear_solver);
   const auto runs = indices(smoke() ? 4 : 24);
   const int processes = 2;
+  const Counters counters(runs.size());
   for (auto _ : state) {
     std::vector<pid_t> children;
     for (int k = 0; k < processes; ++k) {
@@ -172,9 +201,7 @@ void BM_PlanCampaignProcesses(benchmark::State& state, const std::string& linear
       if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) state.SkipWithError("a child failed");
     }
   }
-  state.counters["runs_per_s"] = benchmark::Counter(
-      static_cast<double>(runs.size()) * static_cast<double>(state.iterations()),
-      benchmark::Counter::kIsRate);
+  counters.report(state);
 }
 
 BENCHMARK(BM_BareRuns)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);

@@ -469,17 +469,8 @@ int main(int argc, char** argv) {
   // counts, and the campaign's own threads are the parallelism.
   flatquad::set_blas_threads(1);
   install_stop_handlers();
-  try {
-    if (argc >= 2 && std::string(argv[1]) == "merge") return run_merge(argc - 1, argv + 1);
-    return run_campaign(argc, argv);
-  } catch (const std::bad_alloc&) {
-    cli::print_error("out of memory");
-    return cli::kExitFailure;
-  } catch (const std::exception& e) {
-    cli::print_error(std::string("internal error: ") + e.what());
-    return cli::kExitFailure;
-  } catch (...) {
-    cli::print_error("internal error");
-    return cli::kExitFailure;
+  if (argc >= 2 && std::string(argv[1]) == "merge") {
+    return cli::run_guarded(&run_merge, argc - 1, argv + 1);
   }
+  return cli::run_guarded(&run_campaign, argc, argv);
 }

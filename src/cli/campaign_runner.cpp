@@ -23,20 +23,9 @@ const std::vector<std::string> kControllerCells{
     "status", "rms_3d", "max_3d", "rms_x", "rms_y", "rms_z", "max_x",
     "max_y",  "max_z",  "rms_velocity", "end_time", "failure"};
 
-std::vector<PathStep> steps_of(const std::string& path) {
-  std::string error;
-  return parse_key_path(path, &error);
-}
-
-std::string without_location(const InputError& e) {
-  const std::string what = e.what();
-  const std::string prefix = to_string(e.where()) + ": ";
-  return what.compare(0, prefix.size(), prefix) == 0 ? what.substr(prefix.size()) : what;
-}
-
 // A position [x, y, z] of the run's tree; false when it is not three numbers.
 bool read_point(const YAML::Node& tree, const std::string& path, std::array<double, 3>* p) {
-  const YAML::Node n = find_at_path(tree, steps_of(path));
+  const YAML::Node n = find_at_path(tree, key_path(path));
   if (!n.IsSequence() || n.size() != 3) return false;
   for (std::size_t i = 0; i < 3; ++i) {
     if (!n[i].IsScalar()) return false;
@@ -178,7 +167,7 @@ RealizedRun realize_run(const CampaignSpec& spec, long long index) {
   if (spec.draw_noise_seed) {
     Stream stream(r.seed, "noise seed");
     r.drawn.push_back(std::to_string(stream.next() >> 32));
-    set_at_path(tree, steps_of("track.plant.noise.seed"), plain_scalar(r.drawn.back()));
+    set_at_path(tree, key_path("track.plant.noise.seed"), plain_scalar(r.drawn.back()));
   }
   if (spec.scene) {
     std::array<double, 3> start{0, 0, 0}, goal{0, 0, 0};
@@ -197,7 +186,7 @@ RealizedRun realize_run(const CampaignSpec& spec, long long index) {
                             std::to_string(scene.wanted) + " obstacles in " +
                             std::to_string(scene.attempts) + " attempts";
       }
-      set_at_path(tree, steps_of("plan.obstacles"), scene_yaml(scene));
+      set_at_path(tree, key_path("plan.obstacles"), scene_yaml(scene));
     }
   }
   r.scenario_text = emit_yaml(tree);
@@ -263,7 +252,7 @@ std::vector<std::string> execute_run(const RunContext& context, long long index)
                                       spec.file + " run " + std::to_string(index), load);
       } catch (const InputError& e) {
         row[at.status] = kRunInvalidScenario;
-        row[at.status + 1] = without_location(e);
+        row[at.status + 1] = e.message();
       }
       if (scenario) {
         const Scenario& s = *scenario;

@@ -35,11 +35,6 @@ const std::vector<std::pair<std::string, std::string>> kUnsampled{
     {"track.controllers", "the controllers name the columns of runs.csv; choose them with set:"},
     {"plan.solver.name", "the solvers name the columns of runs.csv; list them under solvers:"}};
 
-std::vector<PathStep> steps_of(const std::string& path) {
-  std::string error;
-  return parse_key_path(path, &error);
-}
-
 std::uint64_t parse_seed(const YamlValue& v) {
   const std::string what = "an integer in [0, 18446744073709551615]";
   if (!v.is_scalar() || v.node().Tag() == "!") v.expected(what);
@@ -197,19 +192,12 @@ std::string hex16(std::uint64_t h) {
   return buf;
 }
 
-// The InputError's text without its location: "<key path>: <what>".
-std::string without_location(const InputError& e) {
-  const std::string what = e.what();
-  const std::string prefix = to_string(e.where()) + ": ";
-  return what.compare(0, prefix.size(), prefix) == 0 ? what.substr(prefix.size()) : what;
-}
-
 // The key path an InputError of the scenario loader names (empty for "(top level)").
 std::vector<PathStep> error_path(const InputError& e) {
-  const std::string rest = without_location(e);
+  const std::string rest = e.message();
   const std::string path = rest.substr(0, rest.find(": "));
   if (path == "(top level)") return {};
-  return steps_of(path);
+  return key_path(path);
 }
 
 struct Located {
@@ -350,7 +338,7 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
     try {
       base_file_text = read_text_file(spec.base_label, "base scenario file", kMaxScenarioBytes);
     } catch (const InputError& e) {
-      base.fail("cannot read the base scenario '" + spec.base_label + "': " + without_location(e));
+      base.fail("cannot read the base scenario '" + spec.base_label + "': " + e.message());
     }
     // Errors in the base file name the base file, line and column.
     base_scenario = load_scenario_text(base_file_text, spec.base_label, load);
@@ -361,7 +349,7 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
     try {
       base_scenario = load_scenario_text(emit_yaml(base_tree), spec.base_label, load);
     } catch (const InputError& e) {
-      throw InputError(inline_location(base, error_path(e)), "base." + without_location(e));
+      throw InputError(inline_location(base, error_path(e)), "base." + e.message());
     }
   } else {
     base.expected("a scenario file name or an inline scenario (a mapping)");
@@ -432,7 +420,7 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
       e.path = key_path_text(e.steps);
       const std::string problem = path_problem(run_base, e.steps);
       if (!problem.empty()) v.fail("unknown key path: " + problem);
-      const std::vector<PathStep> plan_root = steps_of("plan"), track_root = steps_of("track");
+      const std::vector<PathStep> plan_root = key_path("plan"), track_root = key_path("track");
       if (spec.mode == Mode::kTrack && is_path_prefix(plan_root, e.steps)) {
         v.fail("mode track plans the reference once, from the base; sampling a plan key needs "
                "mode plan_and_track");
@@ -442,11 +430,11 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
                "plan_and_track");
       }
       for (const auto& [forbidden, why] : kUnsampled) {
-        const std::vector<PathStep> f = steps_of(forbidden);
+        const std::vector<PathStep> f = key_path(forbidden);
         if (is_path_prefix(f, e.steps) || is_path_prefix(e.steps, f)) v.fail("not sampled: " + why);
       }
       if (spec.scene) {
-        const std::vector<PathStep> obstacles = steps_of("plan.obstacles");
+        const std::vector<PathStep> obstacles = key_path("plan.obstacles");
         if (is_path_prefix(obstacles, e.steps) || is_path_prefix(e.steps, obstacles)) {
           v.fail("the scene generator writes plan.obstacles (scene:); do not sample it as well");
         }
@@ -463,7 +451,7 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
     }
   }
 
-  const std::vector<PathStep> noise_seed = steps_of("track.plant.noise.seed");
+  const std::vector<PathStep> noise_seed = key_path("track.plant.noise.seed");
   spec.draw_noise_seed = spec.tracks();
   for (const auto& l : located) {
     if (is_path_prefix(l.steps, noise_seed)) spec.draw_noise_seed = false;
@@ -489,7 +477,7 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
         }
         set_at_path(tree, e.steps, value);
       }
-      if (spec.scene) set_at_path(tree, steps_of("plan.obstacles"), YAML::Node(YAML::NodeType::Sequence));
+      if (spec.scene) set_at_path(tree, key_path("plan.obstacles"), YAML::Node(YAML::NodeType::Sequence));
       try {
         (void)load_scenario_text(emit_yaml(tree), spec.base_label, load);
       } catch (const InputError& err) {
@@ -498,9 +486,9 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
         if (!who) {
           throw InputError(base.location(),
                            "base: with set: and sample: applied (sampled keys at their central "
-                           "values) the scenario is invalid: " + without_location(err));
+                           "values) the scenario is invalid: " + err.message());
         }
-        const std::string loader = without_location(err);
+        const std::string loader = err.message();
         if (loader.find(": unknown key") != std::string::npos && is_path_prefix(path, who->steps)) {
           throw InputError(who->where, who->label + ": unknown key path: " + loader);
         }

@@ -105,7 +105,7 @@ struct Groups {
     std::string name;
     long long runs = 0;
     std::map<std::string, long long> failures;
-    std::vector<long long> ok_rows;  // row numbers of the ok runs
+    std::vector<long long> good_rows;  // row numbers of the ok runs
     std::vector<double> rms, max;
   };
   struct Solver {
@@ -113,7 +113,7 @@ struct Groups {
     long long runs = 0;
     long long verified = 0;
     std::map<std::string, long long> failures;
-    std::vector<long long> verified_rows;
+    std::vector<long long> good_rows;  // row numbers of the verified runs
     std::vector<double> cost, horizon, iterations, solves, clearance, seconds;
   };
   std::vector<Controller> controllers;
@@ -146,7 +146,7 @@ Groups group(const CampaignSpec& spec, const CsvTable& table) {
       if (row[status] != kRunOk || row[st] == kNoPlan) continue;
       ++c.runs;
       if (row[st] == "ok") {
-        c.ok_rows.push_back(static_cast<long long>(r));
+        c.good_rows.push_back(static_cast<long long>(r));
         c.rms.push_back(number(row[rms]));
         c.max.push_back(number(row[max]));
       } else {
@@ -166,7 +166,7 @@ Groups group(const CampaignSpec& spec, const CsvTable& table) {
       s.seconds.push_back(number(row[col.at(name + ".plan_seconds")]));
       if (row[st] == "verified") {
         ++s.verified;
-        s.verified_rows.push_back(static_cast<long long>(r));
+        s.good_rows.push_back(static_cast<long long>(r));
         s.cost.push_back(number(row[col.at(name + ".cost")]));
         s.horizon.push_back(number(row[col.at(name + ".horizon")]));
         s.iterations.push_back(number(row[col.at(name + ".iterations")]));
@@ -199,6 +199,32 @@ void common_rows(const std::vector<long long>& a_rows, const std::vector<long lo
       ++k;
     }
   }
+}
+
+// For every pair of groups (a before b in their order), the paired comparison of the column
+// `<name><suffix>` over the rows both count as good; `extra` adds keys after a, b and metric.
+template <class Group, class Extra>
+void write_pairwise(JsonWriter& j, const std::string& key, const std::vector<Group>& groups,
+                    const CsvTable& table, const Columns& col, const std::string& suffix,
+                    const std::string& metric, Extra extra) {
+  j.key(key).begin_array();
+  for (std::size_t a = 0; a < groups.size(); ++a) {
+    for (std::size_t b = a + 1; b < groups.size(); ++b) {
+      const Group& ga = groups[a];
+      const Group& gb = groups[b];
+      std::vector<double> va, vb;
+      common_rows(ga.good_rows, gb.good_rows, table, col.at(ga.name + suffix),
+                  col.at(gb.name + suffix), &va, &vb);
+      j.begin_object();
+      j.key("a").value(ga.name);
+      j.key("b").value(gb.name);
+      j.key("metric").value(metric);
+      extra(j, ga, gb, va.size());
+      write_paired(j, compare_paired(va, vb));
+      j.end_object();
+    }
+  }
+  j.end_array();
 }
 
 std::string cell(double v) {
@@ -258,26 +284,13 @@ std::string summary_json(const CampaignSpec& spec, const CsvTable& table, const 
       j.end_object();
     }
     j.end_array();
-    j.key("planner_comparisons").begin_array();
-    for (std::size_t a = 0; a < g.solvers.size(); ++a) {
-      for (std::size_t b = a + 1; b < g.solvers.size(); ++b) {
-        const auto& sa = g.solvers[a];
-        const auto& sb = g.solvers[b];
-        std::vector<double> ca, cb;
-        common_rows(sa.verified_rows, sb.verified_rows, table, col.at(sa.name + ".cost"),
-                    col.at(sb.name + ".cost"), &ca, &cb);
-        j.begin_object();
-        j.key("a").value(sa.name);
-        j.key("b").value(sb.name);
-        j.key("metric").value("cost");
-        j.key("both_verified").value(static_cast<long long>(ca.size()));
-        j.key("only_a_verified").value(sa.verified - static_cast<long long>(ca.size()));
-        j.key("only_b_verified").value(sb.verified - static_cast<long long>(ca.size()));
-        write_paired(j, compare_paired(ca, cb));
-        j.end_object();
-      }
-    }
-    j.end_array();
+    write_pairwise(j, "planner_comparisons", g.solvers, table, col, ".cost", "cost",
+                   [](JsonWriter& w, const Groups::Solver& a, const Groups::Solver& b,
+                      std::size_t both) {
+                     w.key("both_verified").value(static_cast<long long>(both));
+                     w.key("only_a_verified").value(a.verified - static_cast<long long>(both));
+                     w.key("only_b_verified").value(b.verified - static_cast<long long>(both));
+                   });
   }
 
   if (spec.tracks()) {
@@ -286,30 +299,16 @@ std::string summary_json(const CampaignSpec& spec, const CsvTable& table, const 
       j.begin_object();
       j.key("name").value(c.name);
       j.key("runs").value(c.runs);
-      j.key("ok").value(static_cast<long long>(c.ok_rows.size()));
+      j.key("ok").value(static_cast<long long>(c.good_rows.size()));
       write_failures(j, "failures", c.failures, c.runs);
       write_distribution(j, "rms_error_3d", c.rms);
       write_distribution(j, "max_error_3d", c.max);
       j.end_object();
     }
     j.end_array();
-    j.key("comparisons").begin_array();
-    for (std::size_t a = 0; a < g.controllers.size(); ++a) {
-      for (std::size_t b = a + 1; b < g.controllers.size(); ++b) {
-        const auto& ca = g.controllers[a];
-        const auto& cb = g.controllers[b];
-        std::vector<double> va, vb;
-        common_rows(ca.ok_rows, cb.ok_rows, table, col.at(ca.name + ".rms_3d"),
-                    col.at(cb.name + ".rms_3d"), &va, &vb);
-        j.begin_object();
-        j.key("a").value(ca.name);
-        j.key("b").value(cb.name);
-        j.key("metric").value("rms_error_3d");
-        write_paired(j, compare_paired(va, vb));
-        j.end_object();
-      }
-    }
-    j.end_array();
+    write_pairwise(j, "comparisons", g.controllers, table, col, ".rms_3d", "rms_error_3d",
+                   [](JsonWriter&, const Groups::Controller&, const Groups::Controller&,
+                      std::size_t) {});
   }
   write_distribution(j, "run_seconds", g.run_seconds);
   j.end_object();
@@ -329,7 +328,7 @@ std::string summary_text(const CampaignSpec& spec, const CsvTable& table) {
   }
   for (const auto& c : g.controllers) {
     const Distribution1D rms = describe(c.rms);
-    out += "  " + c.name + ": ok " + std::to_string(c.ok_rows.size()) + "/" +
+    out += "  " + c.name + ": ok " + std::to_string(c.good_rows.size()) + "/" +
            std::to_string(c.runs) + ", rms 3-D error mean " + cell(rms.mean) + " m, p95 " +
            cell(rms.p95) + " m, CVaR95 " + cell(rms.cvar95) + " m\n";
   }

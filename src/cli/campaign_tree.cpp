@@ -88,6 +88,11 @@ std::vector<PathStep> parse_key_path(const std::string& path, std::string* error
   return steps;
 }
 
+std::vector<PathStep> key_path(const std::string& path) {
+  std::string error;
+  return parse_key_path(path, &error);
+}
+
 std::string key_path_text(const std::vector<PathStep>& steps) {
   std::string s;
   for (const auto& st : steps) {

@@ -26,6 +26,10 @@ struct PathStep {
 /// Parses a key path. Returns the steps, or an empty vector and the problem in `*error`.
 std::vector<PathStep> parse_key_path(const std::string& path, std::string* error);
 
+/// parse_key_path() for a path known to be valid, or text from a message: empty when `path` is
+/// not a key path.
+std::vector<PathStep> key_path(const std::string& path);
+
 /// The canonical text of a parsed path ("plan.goal.position[1]").
 std::string key_path_text(const std::vector<PathStep>& steps);
 

@@ -4,6 +4,7 @@
 #include <exception>
 #include <filesystem>
 #include <iostream>
+#include <new>
 #include <string>
 
 #include "input_error.hpp"
@@ -26,6 +27,21 @@ inline void print_error(const std::string& message) {
 
 inline void print_warning(const std::string& message) {
   std::cerr << "warning: " << message << std::endl;
+}
+
+/// The body of a command's main(): runs `run`, and turns an exception that escapes it into one
+/// line, "error: out of memory" or "error: internal error: ...", and exit code 1.
+inline int run_guarded(int (*run)(int, char**), int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::bad_alloc&) {
+    print_error("out of memory");
+  } catch (const std::exception& e) {
+    print_error(std::string("internal error: ") + e.what());
+  } catch (...) {
+    print_error("internal error");
+  }
+  return kExitFailure;
 }
 
 /// Checks that `path` can be a file we create: not a directory, its directory exists. `flag`

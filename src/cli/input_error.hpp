@@ -33,12 +33,15 @@ class InputError : public Error {
   /// `what` is the part after the location, e.g. "plan.spline.order: expected an integer >= 5,
   /// got 3".
   InputError(const SourceLocation& where, const std::string& what)
-      : Error(to_string(where) + ": " + what), where_(where) {}
+      : Error(to_string(where) + ": " + what), where_(where), message_(what) {}
 
   const SourceLocation& where() const { return where_; }
+  /// The message without its location: "<key path>: <what>".
+  const std::string& message() const { return message_; }
 
  private:
   SourceLocation where_;
+  std::string message_;
 };
 
 }  // namespace flatquad::cli

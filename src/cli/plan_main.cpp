@@ -161,16 +161,5 @@ int main(int argc, char** argv) {
   // iteration counts on every run (solvers/blas_threads.hpp, docs/performance.md).
   flatquad::set_blas_threads(1);
   cli::install_signal_cleanup();
-  try {
-    return run(argc, argv);
-  } catch (const std::bad_alloc&) {
-    cli::print_error("out of memory");
-    return cli::kExitFailure;
-  } catch (const std::exception& e) {
-    cli::print_error(std::string("internal error: ") + e.what());
-    return cli::kExitFailure;
-  } catch (...) {
-    cli::print_error("internal error");
-    return cli::kExitFailure;
-  }
+  return cli::run_guarded(&run, argc, argv);
 }

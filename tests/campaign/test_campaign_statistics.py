@@ -17,22 +17,15 @@ import json
 import math
 import os
 import shutil
-import subprocess
 import sys
 
 import numpy as np
 
+from campaign_checks import check, finish, run_campaign
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCENARIO = os.path.join(HERE, "short-track.yaml")
 Z = 1.959963984540054
-
-failures = []
-
-
-def check(condition, message):
-    if not condition:
-        failures.append(message)
-        print(f"FAIL: {message}", file=sys.stderr)
 
 
 def close(a, b, what, rtol=1e-12, atol=1e-15):
@@ -104,15 +97,8 @@ def check_paired(tool, a, b, what):
     check(tool["ties"] == int(np.sum(a == b)), what + ".ties")
 
 
-def run_campaign(exe, work, name, text):
-    path = os.path.join(work, name + ".yaml")
-    with open(path, "w") as f:
-        f.write(text)
-    out = os.path.join(work, name)
-    p = subprocess.run([exe, path, "-o", out, "-q", "--no-plots"], capture_output=True, text=True)
-    if p.returncode != 0:
-        print(p.stderr, file=sys.stderr)
-        sys.exit(f"{name}: flatquad-campaign exited with {p.returncode}")
+def results(exe, work, name, text):
+    out, _ = run_campaign(exe, work, name, text, flags=("-q", "--no-plots"))
     with open(os.path.join(out, "runs.csv"), newline="") as f:
         rows = list(csv.DictReader(f))
     with open(os.path.join(out, "summary.json")) as f:
@@ -120,7 +106,7 @@ def run_campaign(exe, work, name, text):
 
 
 def test_tracking(exe, work):
-    rows, s = run_campaign(exe, work, "track", f"""
+    rows, s = results(exe, work, "track", f"""
 name: statistics-track
 base: {SCENARIO}
 mode: track
@@ -160,7 +146,7 @@ sample:
 
 
 def test_planning(exe, work):
-    rows, s = run_campaign(exe, work, "plan", f"""
+    rows, s = results(exe, work, "plan", f"""
 name: statistics-plan
 base: {SCENARIO}
 mode: plan
@@ -204,11 +190,7 @@ def main():
     os.makedirs(args.work)
     test_tracking(args.campaign, args.work)
     test_planning(args.campaign, args.work)
-    if failures:
-        print(f"{len(failures)} check(s) failed", file=sys.stderr)
-        return 1
-    print("campaign statistics: every value equals numpy's")
-    return 0
+    return finish("campaign statistics against numpy")
 
 
 if __name__ == "__main__":

@@ -18,42 +18,17 @@ import argparse
 import csv
 import os
 import shutil
-import subprocess
 import sys
 
 import numpy as np
+
+from campaign_checks import check, finish, run, run_campaign
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIPTS = os.path.join(HERE, "..", "..", "scripts")
 SCENARIO = os.path.join(HERE, "short-track.yaml")
 sys.path.insert(0, SCRIPTS)
 import plot_campaign  # noqa: E402
-
-failures = []
-
-
-def check(condition, message):
-    if not condition:
-        failures.append(message)
-        print(f"FAIL: {message}", file=sys.stderr)
-    return condition
-
-
-def run(cmd, env=None, expect=0):
-    e = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "MPLBACKEND")}
-    e.update(env or {})
-    p = subprocess.run(cmd, capture_output=True, text=True, env=e)
-    check(p.returncode == expect, f"{' '.join(cmd)}: exit {p.returncode}, expected {expect}: {p.stderr}")
-    return p
-
-
-def campaign(exe, work, name, text, extra_env=None):
-    path = os.path.join(work, name + ".yaml")
-    with open(path, "w") as f:
-        f.write(text)
-    out = os.path.join(work, name)
-    p = run([exe, path, "-o", out, "-q"], env=extra_env)
-    return out, p
 
 
 def png_size(path):
@@ -83,7 +58,7 @@ def genfromtxt_column(runs_csv, name):
 
 
 def test_tracking(exe, work):
-    out, _ = campaign(exe, work, "track", f"""
+    out, _ = run_campaign(exe, work, "track", f"""
 name: plots-track
 base: {SCENARIO}
 mode: track
@@ -143,7 +118,7 @@ sample:
 
 
 def test_planning(exe, work):
-    out, _ = campaign(exe, work, "plan", f"""
+    out, _ = run_campaign(exe, work, "plan", f"""
 name: plots-plan
 base: {SCENARIO}
 mode: plan
@@ -170,8 +145,8 @@ sample:
 
 
 def test_missing_python(exe, work):
-    _, p = campaign(exe, work, "nopython", f"base: {SCENARIO}\nmode: track\nruns: 2\n",
-                    extra_env={"FLATQUAD_PYTHON": "/nonexistent/python3"})
+    _, p = run_campaign(exe, work, "nopython", f"base: {SCENARIO}\nmode: track\nruns: 2\n",
+                        env={"FLATQUAD_PYTHON": "/nonexistent/python3"})
     check("warning: plots not drawn" in p.stderr and "plot_campaign.py" in p.stderr,
           f"missing interpreter: {p.stderr}")
 
@@ -186,11 +161,7 @@ def main():
     test_tracking(args.campaign, args.work)
     test_planning(args.campaign, args.work)
     test_missing_python(args.campaign, args.work)
-    if failures:
-        print(f"{len(failures)} check(s) failed", file=sys.stderr)
-        return 1
-    print("campaign plots: all checks passed")
-    return 0
+    return finish("campaign plots")
 
 
 if __name__ == "__main__":
