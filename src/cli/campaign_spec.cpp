@@ -312,7 +312,6 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
     for (const std::string& name : pm.keys()) {
       const YamlValue v = pm.at(name);
       const std::string problem = constant_name_problem(name);
-      // The key's own location: find() gives the value, whose mark is next to the key.
       if (!problem.empty()) v.fail("invalid parameter name: " + problem);
       std::vector<ScalarValue> unused;
       ParameterEntry e;
@@ -327,7 +326,6 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
   const YamlValue base = m.at("base");
   LoadOptions load = spec.load_options();
   load.disturbance_constants = spec.central_constants();
-  Scenario base_scenario;
   YAML::Node base_tree;
   if (base.is_scalar()) {
     const fs::path dir = fs::path(file).parent_path();
@@ -341,13 +339,13 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
       base.fail("cannot read the base scenario '" + spec.base_label + "': " + e.message());
     }
     // Errors in the base file name the base file, line and column.
-    base_scenario = load_scenario_text(base_file_text, spec.base_label, load);
+    (void)load_scenario_text(base_file_text, spec.base_label, load);
     base_tree = parse_document(base_file_text, spec.base_label).node();
   } else if (base.is_map()) {
     spec.base_label = file + " (inline base)";
     base_tree = base.node();
     try {
-      base_scenario = load_scenario_text(emit_yaml(base_tree), spec.base_label, load);
+      (void)load_scenario_text(emit_yaml(base_tree), spec.base_label, load);
     } catch (const InputError& e) {
       throw InputError(inline_location(base, error_path(e)), "base." + e.message());
     }
@@ -393,8 +391,6 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
       }
       spec.solvers.push_back(name);
     }
-  } else if (spec.plans()) {
-    spec.solvers.push_back(base_scenario.problem.solver.name);
   }
 
   // ---- scene ----------------------------------------------------------------------------------
@@ -509,10 +505,12 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
     }
   }
 
-  // The controllers of the runs: the base's after set: (sampling them is refused above).
-  if (spec.tracks()) {
+  // The controllers of the runs and the default solver: the base's after set: (sampling them
+  // is refused above).
+  {
     const Scenario s = load_scenario_text(spec.run_base_text, spec.base_label, load);
-    spec.controllers = s.track.controllers;
+    if (spec.tracks()) spec.controllers = s.track.controllers;
+    if (spec.plans() && spec.solvers.empty()) spec.solvers.push_back(s.problem.solver.name);
   }
 
   // ---- the resolved campaign and its hash -----------------------------------------------------

@@ -36,6 +36,10 @@ if(FLATQUAD_PYTHON3)
     COMMAND ${FLATQUAD_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_campaign_statistics.py
       --campaign $<TARGET_FILE:flatquad-campaign> --work ${CMAKE_CURRENT_BINARY_DIR}/statistics)
   set_tests_properties(campaign_statistics_numpy PROPERTIES LABELS fast TIMEOUT 300)
+  add_test(NAME campaign_progress
+    COMMAND ${FLATQUAD_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_campaign_progress.py
+      --campaign $<TARGET_FILE:flatquad-campaign> --work ${CMAKE_CURRENT_BINARY_DIR}/progress)
+  set_tests_properties(campaign_progress PROPERTIES LABELS fast TIMEOUT 300)
   add_test(NAME campaign_plots
     COMMAND ${FLATQUAD_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_plot_campaign.py
       --campaign $<TARGET_FILE:flatquad-campaign> --work ${CMAKE_CURRENT_BINARY_DIR}/plots)
