@@ -328,6 +328,23 @@ int run_campaign(int argc, char** argv) {
 
   cp::RunContext context;
   context.spec = &spec;
+  if (!quiet) {
+    std::cerr << "flatquad-campaign: " << spec.name << " (" << to_string(spec.mode) << "), runs "
+              << state.first_run << "-" << state.end_run - 1 << " of " << spec.runs;
+    if (shard_count > 1) std::cerr << " (shard " << shard_index << "/" << shard_count << ")";
+    std::cerr << ", " << pending.size() << " to do on " << jobs << (jobs == 1 ? " thread" : " threads")
+              << ", hash " << spec.hash << "\n";
+  }
+  // Mode track: the reference first, so that a failure to plan it leaves nothing behind.
+  if (spec.mode == cp::Mode::kTrack && !pending.empty()) {
+    std::string why;
+    context.reference = cp::plan_reference(spec, &why);
+    if (!context.reference) {
+      cli::print_error(spec.base_label + ": planning the reference of mode track failed: " + why);
+      return cli::kExitFailure;
+    }
+    if (!quiet) std::cerr << "flatquad-campaign: reference planned once: " << why << "\n";
+  }
   try {
     prepare_directory(out_dir);
     cli::write_file_atomically((dir / "campaign.yaml").string(), spec.resolved_yaml);
@@ -337,22 +354,6 @@ int run_campaign(int argc, char** argv) {
   } catch (const flatquad::Error& e) {
     cli::print_error(e.what());
     return cli::kExitFailure;
-  }
-  if (!quiet) {
-    std::cerr << "flatquad-campaign: " << spec.name << " (" << to_string(spec.mode) << "), runs "
-              << state.first_run << "-" << state.end_run - 1 << " of " << spec.runs;
-    if (shard_count > 1) std::cerr << " (shard " << shard_index << "/" << shard_count << ")";
-    std::cerr << ", " << pending.size() << " to do on " << jobs << (jobs == 1 ? " thread" : " threads")
-              << ", hash " << spec.hash << "\n";
-  }
-  if (spec.mode == cp::Mode::kTrack && !pending.empty()) {
-    std::string why;
-    context.reference = cp::plan_reference(spec, &why);
-    if (!context.reference) {
-      cli::print_error(spec.base_label + ": planning the reference of mode track failed: " + why);
-      return cli::kExitFailure;
-    }
-    if (!quiet) std::cerr << "flatquad-campaign: reference planned once: " << why << "\n";
   }
 
   // The runs.

@@ -365,6 +365,17 @@ TEST(CampaignCli, FailedRunsAreRecordedNotFatal) {
   (void)no_plan;
 }
 
+TEST(CampaignCli, AReferenceThatCannotBePlannedExitsWithOneAndWritesNothing) {
+  TempDir tmp("campaign-reference");
+  write_file(tmp / "c.yaml", campaign_text("set: {plan.solver.max_iterations: 1}\n", "track", 5));
+  const CommandResult r = campaign(tmp.path(), {"c.yaml", "-o", "out", "--no-plots"});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("planning the reference of mode track failed: solver failed"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(tmp / "out"));
+}
+
 TEST(CampaignCli, ScenesArePlannedAndIncompleteScenesRecorded) {
   TempDir tmp("campaign-scene");
   write_file(tmp / "c.yaml",
