@@ -22,6 +22,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -56,19 +57,28 @@ double cpu_seconds() {
   return t;
 }
 
-// runs_per_s (wall clock) and cpu_ms_per_run over the benchmark's iterations.
+double wall_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// runs_per_s (wall clock), cpu_ms_per_run, and cores_busy = CPU time / wall time (how many cores
+// the runs kept busy: up to the jobs, less when a lock or the machine's other load holds them).
 class Counters {
  public:
-  explicit Counters(std::size_t runs) : runs_(runs), cpu0_(cpu_seconds()) {}
+  explicit Counters(std::size_t runs)
+      : runs_(runs), cpu0_(cpu_seconds()), wall0_(wall_seconds()) {}
   void report(benchmark::State& state) const {
     const double n = static_cast<double>(runs_) * static_cast<double>(state.iterations());
+    const double cpu = cpu_seconds() - cpu0_;
     state.counters["runs_per_s"] = benchmark::Counter(n, benchmark::Counter::kIsRate);
-    state.counters["cpu_ms_per_run"] = 1e3 * (cpu_seconds() - cpu0_) / n;
+    state.counters["cpu_ms_per_run"] = 1e3 * cpu / n;
+    state.counters["cores_busy"] = cpu / (wall_seconds() - wall0_);
   }
 
  private:
   std::size_t runs_;
   double cpu0_;
+  double wall0_;
 };
 
 // One BLAS thread, as the tools set it (solvers/blas_threads.hpp).

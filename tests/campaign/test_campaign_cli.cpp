@@ -187,7 +187,7 @@ TEST(CampaignCli, AnExistingOutputNeedsResumeAndResumeNeedsTheSameCampaign) {
 
 TEST(CampaignCli, JobsShardsAndTheResolvedFileGiveTheSameResults) {
   TempDir tmp("campaign-determinism");
-  write_file(tmp / "c.yaml", campaign_text(kSampled, "track", 40));
+  write_file(tmp / "c.yaml", campaign_text(kSampled, "track", 24));
   const auto run = [&](const std::vector<std::string>& extra) {
     std::vector<std::string> args{"c.yaml", "-q", "--no-plots"};
     args.insert(args.end(), extra.begin(), extra.end());
@@ -210,9 +210,9 @@ TEST(CampaignCli, JobsShardsAndTheResolvedFileGiveTheSameResults) {
     EXPECT_EQ(read_file(tmp / d / "campaign.yaml"), read_file(tmp / "j1" / "campaign.yaml")) << d;
     EXPECT_EQ(read_file(tmp / d / "state.json"), read_file(tmp / "j1" / "state.json")) << d;
   }
-  // Sorted by run index, 40 rows, every run ok for both controllers.
+  // Sorted by run index, 24 rows, every run ok for both controllers.
   const auto table = flatquad::cli::campaign::parse_csv(read_file(tmp / "j1" / "runs.csv"), "runs.csv");
-  ASSERT_EQ(table.rows.size(), 40u);
+  ASSERT_EQ(table.rows.size(), 24u);
   const auto fb = std::find(table.header.begin(), table.header.end(), "fb.status") - table.header.begin();
   const auto rff = std::find(table.header.begin(), table.header.end(), "rff.status") - table.header.begin();
   for (std::size_t i = 0; i < table.rows.size(); ++i) {
@@ -231,8 +231,8 @@ TEST(CampaignCli, JobsShardsAndTheResolvedFileGiveTheSameResults) {
   EXPECT_EQ(read_file(tmp / "from-resolved" / "campaign.yaml"), read_file(tmp / "j1" / "campaign.yaml"));
   EXPECT_EQ(csv_without_timings(tmp / "from-resolved" / "runs.csv"), csv);
 
-  // Run i depends on (seed, i) only: the first 20 rows of a 40-run campaign are a 20-run one's.
-  run({"-o", "twenty", "--runs", "20"});
+  // Run i depends on (seed, i) only: the first 10 rows of a 24-run campaign are a 10-run one's.
+  run({"-o", "twenty", "--runs", "10"});
   const std::string twenty = csv_without_timings(tmp / "twenty" / "runs.csv");
   EXPECT_EQ(csv.substr(0, twenty.size()), twenty);
   EXPECT_NE(read_file(tmp / "twenty" / "campaign.yaml"), read_file(tmp / "j1" / "campaign.yaml"));

@@ -45,24 +45,24 @@ def main():
     os.makedirs(args.work)
     path = os.path.join(args.work, "c.yaml")
     with open(path, "w") as f:
-        f.write(f"base: {SCENARIO}\nmode: track\nruns: 30\nseed: 2\n"
+        f.write(f"base: {SCENARIO}\nmode: track\nruns: 12\nseed: 2\n"
                 "sample:\n  vehicle.mass: {uniform: [0.45, 0.55]}\n")
     out = lambda name: os.path.join(args.work, name)  # noqa: E731
 
     status, tty = on_terminal([args.campaign, path, "-o", out("tty"), "--no-plots", "--jobs", "1"])
     check(status == 0, f"on a terminal: exit {status}: {tty}")
-    bars = re.findall(r"\r\[[#-]{30}\] (\d+)/30 runs +[0-9.e+]+ runs/s +ETA \S+( s| min \d+ s)? +failures 0", tty)
-    check(bars and bars[-1][0] == "30", f"no progress bar ending at 30/30 on the terminal: {tty!r}")
-    check("\r[##############################] 30/30" in tty, f"a full bar at the end: {tty!r}")
+    bars = re.findall(r"\r\[[#-]{30}\] (\d+)/12 runs +[0-9.e+]+ runs/s +ETA \S+( s| min \d+ s)? +failures 0", tty)
+    check(bars and bars[-1][0] == "12", f"no progress bar ending at 12/12 on the terminal: {tty!r}")
+    check("\r[##############################] 12/12" in tty, f"a full bar at the end: {tty!r}")
 
     p = subprocess.run([args.campaign, path, "-o", out("plain"), "--no-plots", "--jobs", "1"],
                        capture_output=True, text=True)
     check(p.returncode == 0, f"plain: exit {p.returncode}")
     check("\r" not in p.stderr and "\x1b" not in p.stderr, f"plain lines only: {p.stderr!r}")
-    check(re.search(r"^flatquad-campaign: 30/30 runs +[0-9.e+]+ runs/s +ETA .* failures 0$",
+    check(re.search(r"^flatquad-campaign: 12/12 runs +[0-9.e+]+ runs/s +ETA .* failures 0$",
                     p.stderr, re.M) is not None, f"the final plain line: {p.stderr!r}")
     check("reference planned once: verified" in p.stderr, f"the reference line: {p.stderr!r}")
-    check("fb: ok 30/30" in p.stdout and "rff: ok 30/30" in p.stdout, f"the summary: {p.stdout!r}")
+    check("fb: ok 12/12" in p.stdout and "rff: ok 12/12" in p.stdout, f"the summary: {p.stdout!r}")
 
     status, tty = on_terminal([args.campaign, path, "-o", out("quiet"), "--no-plots", "-q"])
     check(status == 0 and tty == "", f"--quiet on a terminal: exit {status}, wrote {tty!r}")

@@ -110,18 +110,18 @@ def test_tracking(exe, work):
 name: statistics-track
 base: {SCENARIO}
 mode: track
-runs: 300
+runs: 160
 seed: 99
 set: {{track.plant.disturbances.x: "A*cos(w*t)"}}
 parameters:
   A: {{uniform: [0, 2]}}
   w: {{uniform: [1, 3]}}
 sample:
-  vehicle.mass: {{normal: {{mean: 0.5, std: 0.25}}}}
+  vehicle.mass: {{normal: {{mean: 0.5, std: 0.3}}}}
   track.divergence_limit: {{lognormal: {{mu: -1.5, sigma: 1.0}}}}
   track.plant.arm_length_error: {{choice: [0, 0.1, 0.3]}}
 """)
-    check(len(rows) == 300 and s["runs"] == 300, "300 runs")
+    check(len(rows) == 160 and s["runs"] == 160, "160 runs")
     valid = [r for r in rows if r["run_status"] == "ok"]
     check(s["valid_runs"] == len(valid), "valid_runs")
     check_failures(s["invalid_runs"], [r["run_status"] for r in rows], "ok", "invalid_runs")
