@@ -7,9 +7,10 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include "campaign_output.hpp"
+#include "campaign_tree.hpp"
 #include "run_command.hpp"
 
 namespace flatquad::testing {
@@ -27,13 +28,18 @@ inline CommandResult campaign(const std::filesystem::path& dir, std::vector<std:
   return run_command(args, dir, dir / "capture");
 }
 
+/// A column or key of timings: its name ends in "_seconds".
+inline bool is_timing_key(const std::string& k) {
+  return k.size() >= 8 && k.compare(k.size() - 8, 8, "_seconds") == 0;
+}
+
 /// runs.csv without the columns whose names end in "_seconds", one line per row.
 inline std::string csv_without_timings(const std::filesystem::path& file) {
   const auto table = cli::campaign::parse_csv(read_file(file), file.string());
   std::vector<std::size_t> keep;
   for (std::size_t i = 0; i < table.header.size(); ++i) {
     const std::string& h = table.header[i];
-    if (h.size() < 8 || h.compare(h.size() - 8, 8, "_seconds") != 0) keep.push_back(i);
+    if (!is_timing_key(h)) keep.push_back(i);
   }
   const auto pick = [&](const std::vector<std::string>& row) {
     std::vector<std::string> out;
@@ -45,27 +51,27 @@ inline std::string csv_without_timings(const std::filesystem::path& file) {
   return out;
 }
 
-inline void drop_timing_keys(nlohmann::json& j) {
-  if (j.is_object()) {
-    for (auto it = j.begin(); it != j.end();) {
-      const std::string& k = it.key();
-      if (k.size() >= 8 && k.compare(k.size() - 8, 8, "_seconds") == 0) {
-        it = j.erase(it);
-      } else {
-        drop_timing_keys(*it);
-        ++it;
-      }
+/// A copy of a parsed JSON (YAML) tree without the mapping keys that end in "_seconds".
+inline YAML::Node without_timing_keys(const YAML::Node& n) {
+  if (n.IsMap()) {
+    YAML::Node out(YAML::NodeType::Map);
+    for (const auto& kv : n) {
+      if (!is_timing_key(kv.first.Scalar())) out[kv.first.Scalar()] = without_timing_keys(kv.second);
     }
-  } else if (j.is_array()) {
-    for (auto& v : j) drop_timing_keys(v);
+    return out;
   }
+  if (n.IsSequence()) {
+    YAML::Node out(YAML::NodeType::Sequence);
+    for (const auto& item : n) out.push_back(without_timing_keys(item));
+    return out;
+  }
+  return YAML::Clone(n);
 }
 
-/// summary.json without the keys ending in "_seconds", as compact JSON text.
+/// summary.json without the keys ending in "_seconds", as canonical text (JSON is YAML: parsed
+/// by yaml-cpp, written by the campaign's emitter).
 inline std::string summary_without_timings(const std::filesystem::path& file) {
-  nlohmann::json j = nlohmann::json::parse(read_file(file));
-  drop_timing_keys(j);
-  return j.dump();
+  return cli::campaign::emit_yaml(without_timing_keys(YAML::Load(read_file(file))));
 }
 
 }  // namespace flatquad::testing
