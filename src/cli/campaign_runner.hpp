@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "campaign_spec.hpp"
-#include "flatquad/planning/flat_trajectory.hpp"
+#include "backends.hpp"  // FlatTrajectory, through the CLI's bridge to the planner
 
 namespace flatquad::cli::campaign {
 
