@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "campaign_spec.hpp"
 #include "backends.hpp"  // FlatTrajectory, through the CLI's bridge to the planner
+#include "campaign_spec.hpp"
 
 namespace flatquad::cli::campaign {
 
