@@ -14,7 +14,7 @@ mode: track
 runs: 1000
 seed: 20260101
 set:
-  track.controllers: [fb, ff, rfb, rff]
+  track.controllers: [fb, ff, rfb, rff, fb_dob, ff_dob]
   track.plant.disturbances.x: "A*cos(w*t + p) + A"
   track.plant.disturbances.y: "A*cos(w*t + p) + A"
   track.plant.disturbances.z: "A*cos(w*t + p) + A"

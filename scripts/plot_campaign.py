@@ -77,12 +77,16 @@ def solver_names(summary):
     return [s["solver"] for s in summary.get("planner", [])]
 
 
+COMPLETED = ("ok", "collided")  # a collision is a failure cause, but the run completed
+
+
 def ok_values(header, rows, controller, metric="rms_3d"):
-    """The controller's `metric` over the runs where it succeeded, in run order."""
+    """The controller's `metric` over the runs it completed (ok or collided), in run order."""
     status = column(header, rows, "run_status")
     ctrl = column(header, rows, controller + ".status")
     values = column(header, rows, f"{controller}.{metric}")
-    return np.array([number(v) for s, c, v in zip(status, ctrl, values) if s == "ok" and c == "ok"])
+    return np.array([number(v) for s, c, v in zip(status, ctrl, values)
+                     if s == "ok" and c in COMPLETED])
 
 
 def verified_values(header, rows, solver, metric):
@@ -168,7 +172,7 @@ def draw(directory, out_dir):
                 ctrl = column(header, rows, c + ".status")
                 rms = column(header, rows, c + ".rms_3d")
                 pts = [(x, number(r)) for x, s, k, r in zip(xs, status, ctrl, rms)
-                       if s == "ok" and k == "ok"]
+                       if s == "ok" and k in COMPLETED]
                 if pts:
                     p = np.array(pts)
                     ax.scatter(p[:, 0], p[:, 1], s=6, alpha=0.6, color=COLOURS.get(c), label=c)

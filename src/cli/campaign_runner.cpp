@@ -3,6 +3,7 @@
 
 #include <charconv>
 #include <chrono>
+#include <cmath>
 #include <exception>
 #include <new>
 
@@ -21,7 +22,8 @@ const std::vector<std::string> kSolverCells{"status",      "verified", "cost",
                                             "min_clearance", "failure", "plan_seconds"};
 const std::vector<std::string> kControllerCells{
     "status", "rms_3d", "max_3d", "rms_x", "rms_y", "rms_z", "max_x",
-    "max_y",  "max_z",  "rms_velocity", "end_time", "failure"};
+    "max_y",  "max_z",  "rms_velocity", "end_time", "failure",
+    "clearance", "clearance_obstacle", "box_violation"};
 
 // A position [x, y, z] of the run's tree; false when it is not three numbers.
 bool read_point(const YAML::Node& tree, const std::string& path, std::array<double, 3>* p) {
@@ -108,8 +110,18 @@ void fill_track(std::vector<std::string>& row, std::size_t at, const TrackOutcom
     }
     row[at + 9] = format_number(m.rms_velocity_error);
     row[at + 10] = format_number(r.end_time);
+    // the flown path's clearance (empty without obstacles) and box excursion
+    if (std::isfinite(o.clearance.nominal.distance)) {
+      row[at + 12] = format_number(o.clearance.nominal.distance);
+      row[at + 13] = o.clearance.nominal_obstacle;
+    }
+    row[at + 14] = format_number(o.clearance.box_violation);
   }
   if (!o.ok()) row[at + 11] = o.error.empty() ? r.message : o.error;
+  if (o.collided()) {
+    row[at + 11] = "entered " + o.clearance.nominal_obstacle + " at t = " +
+                   format_short(o.clearance.nominal.t) + " s";
+  }
 }
 
 TrackOutcome track_one(const Scenario& s, ControllerKind kind, const FlatTrajectory& reference) {
@@ -120,6 +132,10 @@ TrackOutcome track_one(const Scenario& s, ControllerKind kind, const FlatTraject
   } catch (const Error& e) {
     o.error = e.what();
   }
+  const auto& bounds = s.problem.bounds;
+  o.clearance = flown_path_clearance(o.result.samples, s.problem.obstacles, s.problem.safety_margin,
+                                     bounds.position_min, bounds.position_max);
+  o.fail_on_collision = s.track.fail_on_collision;
   return o;
 }
 
@@ -223,7 +239,7 @@ bool row_failed(const CampaignSpec& spec, const std::vector<std::string>& row) {
     if (row[at.solvers + k * kSolverCells.size()] != "verified") return true;
   }
   for (std::size_t k = 0; k < spec.controllers.size(); ++k) {
-    if (row[at.controllers + k * kControllerCells.size()] != "ok") return true;
+    if (row[at.controllers + k * kControllerCells.size()] != "ok") return true;  // collided too
   }
   return false;
 }

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <numeric>
 
 #include "campaign_runner.hpp"
 #include "campaign_stats.hpp"
@@ -105,8 +106,8 @@ struct Groups {
     std::string name;
     long long runs = 0;
     std::map<std::string, long long> failures;
-    std::vector<long long> good_rows;  // row numbers of the ok runs
-    std::vector<double> rms, max;
+    std::vector<long long> good_rows;  // row numbers of the completed runs (ok or collided)
+    std::vector<double> rms, max, clearance;
   };
   struct Solver {
     std::string name;
@@ -141,17 +142,20 @@ Groups group(const CampaignSpec& spec, const CsvTable& table) {
     const std::size_t st = col.at(c.name + ".status");
     const std::size_t rms = col.at(c.name + ".rms_3d");
     const std::size_t max = col.at(c.name + ".max_3d");
+    const std::size_t clear = col.at(c.name + ".clearance");
     for (std::size_t r = 0; r < table.rows.size(); ++r) {
       const auto& row = table.rows[r];
       if (row[status] != kRunOk || row[st] == kNoPlan) continue;
       ++c.runs;
-      if (row[st] == "ok") {
+      // A collision is a failure of the mission (counted by cause) but the run completed: its
+      // errors and clearance belong to the distributions.
+      if (row[st] == "ok" || row[st] == "collided") {
         c.good_rows.push_back(static_cast<long long>(r));
         c.rms.push_back(number(row[rms]));
         c.max.push_back(number(row[max]));
-      } else {
-        ++c.failures[row[st]];
+        if (!row[clear].empty()) c.clearance.push_back(number(row[clear]));
       }
+      if (row[st] != "ok") ++c.failures[row[st]];
     }
     g.controllers.push_back(std::move(c));
   }
@@ -299,10 +303,15 @@ std::string summary_json(const CampaignSpec& spec, const CsvTable& table, const 
       j.begin_object();
       j.key("name").value(c.name);
       j.key("runs").value(c.runs);
-      j.key("ok").value(static_cast<long long>(c.good_rows.size()));
+      j.key("completed").value(static_cast<long long>(c.good_rows.size()));
+      j.key("ok").value(c.runs - std::accumulate(c.failures.begin(), c.failures.end(), 0LL,
+                                                 [](long long s, const auto& f) {
+                                                   return s + f.second;
+                                                 }));
       write_failures(j, "failures", c.failures, c.runs);
       write_distribution(j, "rms_error_3d", c.rms);
       write_distribution(j, "max_error_3d", c.max);
+      write_distribution(j, "min_clearance", c.clearance);
       j.end_object();
     }
     j.end_array();

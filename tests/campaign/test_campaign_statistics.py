@@ -134,12 +134,18 @@ sample:
         check(c["runs"] == len(valid), f"{n}.runs")
         check_failures(c["failures"], statuses, "ok", n + ".failures")
         check(c["failures"]["count"] > 0, f"{n}: some runs diverged")
-        ok = [r for r in valid if r[n + ".status"] == "ok"]
-        check_distribution(c["rms_error_3d"], [float(r[n + ".rms_3d"]) for r in ok], n + ".rms")
-        check_distribution(c["max_error_3d"], [float(r[n + ".max_3d"]) for r in ok], n + ".max")
+        # completed runs (a collision is a failure cause, but its errors count)
+        done = [r for r in valid if r[n + ".status"] in ("ok", "collided")]
+        check(c["completed"] == len(done), f"{n}.completed")
+        check(c["ok"] == sum(r[n + ".status"] == "ok" for r in valid), f"{n}.ok")
+        check_distribution(c["rms_error_3d"], [float(r[n + ".rms_3d"]) for r in done], n + ".rms")
+        check_distribution(c["max_error_3d"], [float(r[n + ".max_3d"]) for r in done], n + ".max")
+        check_distribution(c["min_clearance"], [float(r[n + ".clearance"]) for r in done
+                                                if r[n + ".clearance"]], n + ".clearance")
     comp = s["comparisons"]
     check(len(comp) == 1 and comp[0]["a"] == "fb" and comp[0]["b"] == "rff", "one comparison")
-    both = [r for r in valid if r["fb.status"] == "ok" and r["rff.status"] == "ok"]
+    completed = ("ok", "collided")
+    both = [r for r in valid if r["fb.status"] in completed and r["rff.status"] in completed]
     check_paired(comp[0], [float(r["fb.rms_3d"]) for r in both],
                  [float(r["rff.rms_3d"]) for r in both], "fb-rff")
     check_distribution(s["run_seconds"], [float(r["run_seconds"]) for r in rows], "run_seconds")
