@@ -24,7 +24,7 @@
 #include <flatquad/control/trajectory_tracker.hpp>
 #include <flatquad/flatness/flatness_map.hpp>
 #include <flatquad/model/quadrotor_model.hpp>
-#include <flatquad/planning/flat_trajectory.hpp>
+#include <flatquad/trajectory/flat_trajectory.hpp>
 
 namespace {
 

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "flatquad/control/controller_options.hpp"
-#include "flatquad/planning/flat_trajectory.hpp"
+#include "flatquad/trajectory/flat_trajectory.hpp"
 #include "flatquad/planning/plan_result.hpp"
 #include "flatquad/simulation/closed_loop.hpp"
 #include "scenario.hpp"

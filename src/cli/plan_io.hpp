@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "flatquad/flatness/flat_jet.hpp"
-#include "flatquad/planning/flat_trajectory.hpp"
+#include "flatquad/trajectory/flat_trajectory.hpp"
 #include "flatquad/planning/plan_result.hpp"
 #include "scenario.hpp"
 

@@ -9,6 +9,8 @@
 #include <sstream>
 
 #include "flatquad/control/gains.hpp"
+#include "flatquad/geometry/distance.hpp"
+#include "flatquad/geometry/superellipsoid.hpp"
 #include "flatquad/simulation/disturbance_expression.hpp"
 #include "scenario.hpp"
 #include "yaml_view.hpp"
@@ -337,7 +339,7 @@ void check_point_clear(const YamlValue& src, const Eigen::Vector3d& point,
                        const std::string& what) {
   for (std::size_t k = 0; k < obstacles.size(); ++k) {
     const ConstraintSurface s = constraint_surface(obstacles[k], margin);
-    const double h = obstacle_constraint<double>(s, point[0], point[1], point[2]);
+    const double h = level_set<PowerMethod::kStdPow>(s, point[0], point[1], point[2]);
     if (!(h >= 0.0)) {
       const double depth = -signed_distance(s, point);
       src.fail("expected " + what + " outside every obstacle and its safety margin, got " +

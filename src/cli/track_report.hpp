@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "flatquad/control/controller_options.hpp"
-#include "flatquad/planning/flat_trajectory.hpp"
+#include "flatquad/trajectory/flat_trajectory.hpp"
 #include "flatquad/simulation/closed_loop.hpp"
 
 namespace flatquad::cli {

@@ -8,7 +8,7 @@
 
 #include "flat_test_trajectories.hpp"
 #include "flatquad/flatness/flat_jet.hpp"
-#include "flatquad/planning/flat_trajectory.hpp"
+#include "flatquad/trajectory/flat_trajectory.hpp"
 #include "flatquad/spline/knot_vector.hpp"
 
 namespace flatquad::testing {

@@ -10,7 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "flatquad/control/trajectory_tracker.hpp"
-#include "flatquad/planning/flat_trajectory.hpp"
+#include "flatquad/trajectory/flat_trajectory.hpp"
 #include "flatquad/spline/bspline.hpp"
 #include "flatquad/spline/knot_vector.hpp"
 

@@ -1,7 +1,6 @@
 flatquad_add_test(test_autodiff LABEL fast SOURCES test_autodiff.cpp)
 flatquad_add_test(test_bspline LABEL fast SOURCES test_bspline.cpp)
 flatquad_add_test(test_flatness LABEL fast SOURCES test_flatness.cpp)
-flatquad_add_test(test_obstacle LABEL fast SOURCES test_obstacle.cpp)
 if(TARGET flatquad::cvode)
   flatquad_add_test(test_open_loop LABEL fast SOURCES test_open_loop.cpp LIBS flatquad::cvode)
 endif()

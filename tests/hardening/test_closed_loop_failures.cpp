@@ -13,7 +13,7 @@
 
 #include "flatquad/control/flatness_controllers.hpp"
 #include "flatquad/control/trajectory_tracker.hpp"
-#include "flatquad/planning/flat_trajectory.hpp"
+#include "flatquad/trajectory/flat_trajectory.hpp"
 #include "flatquad/simulation/closed_loop.hpp"
 #include "flatquad/simulation/cvode_integrator.hpp"
 #include "flatquad/spline/knot_vector.hpp"

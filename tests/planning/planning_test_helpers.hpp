@@ -12,8 +12,9 @@
 #include <Eigen/Core>
 
 #include "flatquad/nlp/problem.hpp"
-#include "flatquad/planning/flat_trajectory.hpp"
-#include "flatquad/planning/obstacle.hpp"
+#include "flatquad/trajectory/flat_trajectory.hpp"
+#include "flatquad/geometry/distance.hpp"
+#include "flatquad/geometry/superellipsoid.hpp"
 #include "flatquad/planning/planning_problem.hpp"
 
 namespace flatquad::testing {
@@ -156,7 +157,7 @@ inline DerivativeErrors finite_difference_errors(nlp::Problem& p, const Eigen::V
 
 /// Largest violation of every obstacle's constraint (20) (margin included, level-set units)
 /// over `samples` uniform times, computed directly from FlatTrajectory::jet and
-/// obstacle_constraint (independent of verification.hpp).
+/// level_set<PowerMethod::kStdPow> (independent of verification.hpp).
 inline double worst_obstacle_violation(const PlanningProblem& p, const FlatTrajectory& traj,
                                        int samples, double* depth_m = nullptr) {
   double worst = -std::numeric_limits<double>::infinity();
@@ -166,7 +167,7 @@ inline double worst_obstacle_violation(const PlanningProblem& p, const FlatTraje
     for (int k = 0; k <= samples; ++k) {
       const double t = traj.t0() + traj.duration() * k / samples;
       const Eigen::Vector3d q = traj.jet<0>(t).col(0);
-      const double v = -obstacle_constraint(s, q[0], q[1], q[2]);
+      const double v = -level_set<PowerMethod::kStdPow>(s, q[0], q[1], q[2]);
       if (v > worst) worst = v;
       if (depth_m && v > 0.0) *depth_m = std::max(*depth_m, -signed_distance(s, q));
     }

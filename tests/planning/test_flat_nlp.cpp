@@ -88,46 +88,6 @@ TEST(PiecewisePolynomialJet, MatchesTheBSplineJetEverywhere) {
   }
 }
 
-TEST(SurfaceDistance, FastProjectionMatchesSignedDistanceOutside) {
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<double> u(-6.0, 6.0);
-  for (const Superellipsoid& ob : fqt::paper_obstacles()) {
-    for (double level : {1.0, 1.1}) {
-      ConstraintSurface s = nominal_surface(ob);
-      s.level = level;
-      for (int i = 0; i < 60; ++i) {
-        const Eigen::Vector3d p = ob.center + Eigen::Vector3d(u(rng), u(rng), u(rng));
-        const double reference = signed_distance(s, p);
-        EXPECT_NEAR(surface_distance(s, p), reference, 1e-8 * std::max(1.0, std::abs(reference)))
-            << ob.name << " at " << p.transpose();
-      }
-    }
-  }
-}
-
-TEST(PointFunctions, FastObstacleLevelEqualsObstacleConstraint) {
-  // obstacle_level (integer powers by squaring) against obstacle_constraint (std::pow), value,
-  // gradient and Hessian, for integer and non-integer exponents.
-  std::mt19937 rng(9);
-  std::uniform_real_distribution<double> u(-3.0, 3.0);
-  for (const Eigen::Vector3d& e : {Eigen::Vector3d(10, 10, 10), Eigen::Vector3d(2, 2, 10),
-                                   Eigen::Vector3d(2.5, 3.7, 4.0)}) {
-    ConstraintSurface s{{1.0, -0.5, 2.0}, {1.5, 0.7, 2.5}, e, 1.1};
-    for (int i = 0; i < 100; ++i) {
-      using D = autodiff::Dual2<3>;
-      const D x = D::variable(1.0 + u(rng), 0), y = D::variable(-0.5 + u(rng), 1),
-              z = D::variable(2.0 + u(rng), 2);
-      const D a = obstacle_level(s, x, y, z), b = obstacle_constraint(s, x, y, z);
-      EXPECT_NEAR(a.v, b.v, 1e-12 * std::max(1.0, std::abs(b.v)));
-      for (int k = 0; k < 3; ++k) EXPECT_NEAR(a.g[k], b.g[k], 1e-11 * std::max(1.0, std::abs(b.g[k])));
-      for (int k = 0; k < D::kHessianSize; ++k) {
-        EXPECT_NEAR(a.h[k], b.h[k], 1e-10 * std::max(1.0, std::abs(b.h[k])));
-      }
-      EXPECT_NEAR(obstacle_level(s, x.v, y.v, z.v), b.v, 1e-12 * std::max(1.0, std::abs(b.v)));
-    }
-  }
-}
-
 TEST(BoundaryConditions, FittedGuessRealizesTheBoundaryStatesExactly) {
   for (unsigned seed = 1; seed <= 5; ++seed) {
     const PlanningProblem p = fqt::random_planning_problem(seed);
@@ -298,7 +258,7 @@ TEST(InitialGuess, DetoursGoAroundTheFirstBlockOfSimulation1) {
   EXPECT_EQ(p.obstacles[static_cast<std::size_t>(c[0].obstacle)].name, "block 1 (105)");
   const ConstraintSurface s = constraint_surface(p.obstacles[0], p.safety_margin);
   for (const Eigen::Vector3d& w : {c[0].left, c[0].right}) {
-    EXPECT_GT(obstacle_constraint(s, w[0], w[1], w[2]), 0.0) << w.transpose();
+    EXPECT_GT(level_set<PowerMethod::kStdPow>(s, w[0], w[1], w[2]), 0.0) << w.transpose();
   }
   EXPECT_LT(c[0].left[0], 0.5 * (c[0].left[0] + c[0].right[0]) + 1e-12);  // left = towards -x
   EXPECT_EQ(detour_waypoint_sets(p, 5).size(), 2u);

@@ -73,7 +73,7 @@ TEST(PaperSimulation1, SolvesVerifiesAndMeetsTheBoundaryStates) {
   EXPECT_TRUE(r.verification.passed);
   EXPECT_EQ(r.verification.grid_points, 24 * 100 + 1);
   expect_boundary_states(p, r.trajectory, 1e-8);
-  // the same dense grid evaluated independently (B-spline jets, obstacle_constraint): every
+  // the same dense grid evaluated independently (B-spline jets, level_set<kStdPow>): every
   // constraint of Simulation 1 within the tolerance at each of its points
   const Eigen::VectorXd cgl = chebyshev_gauss_lobatto_points(25);
   std::vector<double> grid;
@@ -86,7 +86,7 @@ TEST(PaperSimulation1, SolvesVerifiesAndMeetsTheBoundaryStates) {
     const FlatJet J = r.trajectory.jet<4>(2.5 * (tau + 1.0));
     for (const Superellipsoid& ob : p.obstacles) {
       const ConstraintSurface s = constraint_surface(ob, p.safety_margin);
-      EXPECT_GT(obstacle_constraint(s, J(0, 0), J(1, 0), J(2, 0)), -1e-6) << ob.name << " " << tau;
+      EXPECT_GT(level_set<PowerMethod::kStdPow>(s, J(0, 0), J(1, 0), J(2, 0)), -1e-6) << ob.name << " " << tau;
     }
     EXPECT_GT(J(2, 2) + p.vehicle.gravity, p.bounds.min_lift_acceleration);
     for (int a = 0; a < 3; ++a) {
@@ -133,7 +133,7 @@ TEST(PaperSimulation1, LiteralFormulationViolatesTheObstaclesBetweenNodes) {
     const ConstraintSurface s = constraint_surface(ob, p.safety_margin);
     for (int k = 0; k < tau.size(); ++k) {
       const Eigen::Vector3d q = r.trajectory.jet<0>(2.5 * (tau[k] + 1.0)).col(0);
-      EXPECT_GT(obstacle_constraint(s, q[0], q[1], q[2]), -1e-7) << ob.name << " node " << k;
+      EXPECT_GT(level_set<PowerMethod::kStdPow>(s, q[0], q[1], q[2]), -1e-7) << ob.name << " node " << k;
     }
   }
   // between them it does not: reported, and confirmed by independent sampling

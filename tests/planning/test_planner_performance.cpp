@@ -24,23 +24,6 @@ namespace {
 using namespace flatquad;
 namespace fqt = flatquad::testing;
 
-// The value-only power is bit for bit the value of the derivative form, and |a|^p.
-TEST(FastPowAbs, EqualsTheDerivativeFormBitForBitAndStdPow) {
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> a_dist(-3.0, 3.0);
-  for (double p : {2.0, 3.0, 4.0, 10.0, 2.5, 7.3, 64.0}) {
-    for (int k = 0; k < 2000; ++k) {
-      const double a = k == 0 ? 0.0 : a_dist(rng);
-      double f0, f1, f2;
-      detail::pow_abs_with_derivatives(a, p, &f0, &f1, &f2);
-      const double fast = detail::fast_pow_abs(a, p);
-      EXPECT_EQ(fast, f0) << "a = " << a << ", p = " << p;
-      EXPECT_NEAR(fast, std::pow(std::abs(a), p), 1e-13 * std::max(1.0, std::pow(std::abs(a), p)))
-          << "a = " << a << ", p = " << p;
-    }
-  }
-}
-
 // Dual1 against Dual2 (same gradients) and central differences, on a composite of every
 // operation it implements.
 template <class S>
@@ -52,7 +35,7 @@ S composite(const S& a, const S& b, const S& c) {
   const S r = sqrt(a * a + b * b + 1.0);
   return atan2(-b, r) * (2.0 - c) / (1.0 + a * a) + log(3.0 + c * c) * exp(0.1 * b) -
          4.0 / (2.0 + r) + atan2(c, S(2.0)) + atan2(S(1.5), a + 3.0) +
-         detail::fast_pow_abs(a - 0.3, 3.5) + detail::fast_pow_abs(c, 10.0) - (-a);
+         pow_abs(a - 0.3, 3.5) + pow_abs(c, 10.0) - (-a);
 }
 
 TEST(Dual1, GradientsEqualDual2AndFiniteDifferences) {
@@ -208,7 +191,7 @@ TEST(DenseCheck, WorstValuesMatchAnIndependentEvaluation) {
           double value;
           if (fam.kind == ConstraintFamilyKind::kObstacle) {
             const ConstraintSurface& s = fam.function.surface;
-            value = obstacle_constraint(s, J(0, 0), J(1, 0), J(2, 0));
+            value = level_set<PowerMethod::kStdPow>(s, J(0, 0), J(1, 0), J(2, 0));
             if (logarithmic) value = std::log(value + s.level) - std::log(s.level);
           } else {
             value = evaluate_point_function_on_jet(fam.function, J, p.vehicle);

@@ -19,7 +19,7 @@
 
 #include <Eigen/Core>
 
-#include "flatquad/planning/obstacle.hpp"
+#include "flatquad/geometry/superellipsoid.hpp"
 #include "flatquad/planning/planning_problem.hpp"
 
 namespace flatquad::testing {

@@ -16,7 +16,7 @@
 #include "flatquad/control/flatness_controllers.hpp"
 #include "flatquad/core/state.hpp"
 #include "flatquad/flatness/flat_jet.hpp"
-#include "flatquad/planning/flat_trajectory.hpp"
+#include "flatquad/trajectory/flat_trajectory.hpp"
 #include "flatquad/spline/bspline.hpp"
 
 namespace flatquad {

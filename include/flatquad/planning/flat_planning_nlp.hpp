@@ -44,7 +44,7 @@
 #include "flatquad/core/error.hpp"
 #include "flatquad/nlp/problem.hpp"
 #include "flatquad/planning/constraint_set.hpp"
-#include "flatquad/planning/flat_trajectory.hpp"
+#include "flatquad/trajectory/flat_trajectory.hpp"
 #include "flatquad/planning/gauss_legendre.hpp"
 #include "flatquad/planning/planning_problem.hpp"
 #include "flatquad/planning/point_functions.hpp"

@@ -56,7 +56,7 @@
 #include "flatquad/flatness/flatness_map.hpp"
 #include "flatquad/nlp/problem.hpp"
 #include "flatquad/planning/full_collocation_trajectory.hpp"
-#include "flatquad/planning/obstacle.hpp"
+#include "flatquad/geometry/superellipsoid.hpp"
 #include "flatquad/planning/planning_problem.hpp"
 #include "flatquad/spline/chebyshev.hpp"
 
@@ -469,7 +469,7 @@ class FullCollocationNlp final : public nlp::Problem {
     }
     for (const ConstraintSurface& s : surfaces_) {
       for (int k = 1; k < n_ - 1; ++k, ++row) {
-        g[row] = obstacle_constraint(s, x[state_variable(k, kX)], x[state_variable(k, kY)],
+        g[row] = level_set<PowerMethod::kStdPow>(s, x[state_variable(k, kX)], x[state_variable(k, kY)],
                                      x[state_variable(k, kZ)]);
       }
     }
@@ -477,7 +477,7 @@ class FullCollocationNlp final : public nlp::Problem {
       const Eigen::Vector3d P = site_position(x, i);
       const FullCollocationSite& site = sites_[i];
       g[row] = site.obstacle >= 0
-                   ? obstacle_constraint(surfaces_[static_cast<std::size_t>(site.obstacle)], P[0],
+                   ? level_set<PowerMethod::kStdPow>(surfaces_[static_cast<std::size_t>(site.obstacle)], P[0],
                                          P[1], P[2])
                    : P[site.axis];
     }
@@ -812,7 +812,7 @@ class FullCollocationNlp final : public nlp::Problem {
       require(!has_speed_bound() || speed2 <= b.max_speed * b.max_speed,
               std::string("full collocation: the ") + which + " speed exceeds max_speed");
       for (std::size_t o = 0; o < surfaces_.size(); ++o) {
-        require(obstacle_constraint(surfaces_[o], X[kX], X[kY], X[kZ]) >= 0.0,
+        require(level_set<PowerMethod::kStdPow>(surfaces_[o], X[kX], X[kY], X[kZ]) >= 0.0,
                 std::string("full collocation: the ") + which + " position is inside obstacle " +
                     std::to_string(o + 1) + " (with its safety margin)");
       }
@@ -1135,14 +1135,14 @@ class FullCollocationNlp final : public nlp::Problem {
   autodiff::Dual2<3> site_obstacle_dual(const double* x, std::size_t i) const {
     using D2 = autodiff::Dual2<3>;
     const Eigen::Vector3d P = site_position(x, i);
-    return obstacle_constraint(surfaces_[static_cast<std::size_t>(sites_[i].obstacle)],
+    return level_set<PowerMethod::kStdPow>(surfaces_[static_cast<std::size_t>(sites_[i].obstacle)],
                                D2::variable(P[0], 0), D2::variable(P[1], 1), D2::variable(P[2], 2));
   }
 
   autodiff::Dual2<3> obstacle_dual(const double* x, std::size_t o, int k) const {
     using D2 = autodiff::Dual2<3>;
     using namespace state_index;
-    return obstacle_constraint(surfaces_[o], D2::variable(x[state_variable(k, kX)], 0),
+    return level_set<PowerMethod::kStdPow>(surfaces_[o], D2::variable(x[state_variable(k, kX)], 0),
                                D2::variable(x[state_variable(k, kY)], 1),
                                D2::variable(x[state_variable(k, kZ)], 2));
   }

@@ -38,8 +38,10 @@
 
 #include "flatquad/core/compilation.hpp"
 #include "flatquad/core/error.hpp"
+#include "flatquad/geometry/distance.hpp"
+#include "flatquad/geometry/superellipsoid.hpp"
 #include "flatquad/planning/constraint_set.hpp"
-#include "flatquad/planning/flat_trajectory.hpp"
+#include "flatquad/trajectory/flat_trajectory.hpp"
 #include "flatquad/planning/full_collocation_nlp.hpp"
 #include "flatquad/planning/full_collocation_trajectory.hpp"
 #include "flatquad/planning/initial_guess.hpp"
@@ -78,27 +80,17 @@ inline DenseCheck check_full_collocation_grid(const PlanningProblem& problem,
   // Clearance to the nominal surfaces: exact distance at the grid point of least distance and
   // its two neighbours, then golden-section search on the interpolant between the neighbours.
   for (std::size_t i = 0; i < problem.obstacles.size(); ++i) {
-    const ConstraintSurface s = nominal_surface(problem.obstacles[i]);
+    const LevelSet level_set(nominal_surface(problem.obstacles[i]));
+    const ConstraintSurface& s = level_set.surface();
     std::size_t best_g = 0;
     double best_proxy = std::numeric_limits<double>::infinity();
     for (std::size_t g = 0; g < ng; ++g) {
-      // first-order distance estimate (L - level) / |grad L|
-      const Eigen::Vector3d d = position[g] - s.center;
-      double sum = 0.0, grad2 = 0.0;
-      for (int a = 0; a < 3; ++a) {
-        const double x = std::abs(d[a]) / s.semi_axes[a];
-        const double xp = std::pow(x, s.exponents[a]);
-        sum += xp;
-        const double gr = x > 0.0 ? s.exponents[a] * xp / (x * s.semi_axes[a]) : 0.0;
-        grad2 += gr * gr;
-      }
-      const double proxy = grad2 > 0.0 ? (sum - s.level) / std::sqrt(grad2)
-                                       : -std::numeric_limits<double>::infinity();
+      const double proxy = level_set.first_order_distance<PowerMethod::kStdPow>(position[g]);
       if (proxy < best_proxy) best_proxy = proxy, best_g = g;
     }
     double lo = grid[best_g == 0 ? 0 : best_g - 1], hi = grid[std::min(ng - 1, best_g + 1)];
     auto distance = [&](double tau) {
-      return surface_distance(s, trajectory.jet(to_time(tau)).col(0));
+      return signed_distance(s, trajectory.jet(to_time(tau)).col(0));
     };
     const double golden = 0.5 * (std::sqrt(5.0) - 1.0);
     double a = hi - golden * (hi - lo), b = lo + golden * (hi - lo);

@@ -22,7 +22,7 @@
 
 #include "flatquad/core/error.hpp"
 #include "flatquad/planning/constraint_set.hpp"
-#include "flatquad/planning/obstacle.hpp"
+#include "flatquad/geometry/superellipsoid.hpp"
 #include "flatquad/planning/planning_problem.hpp"
 #include "flatquad/spline/bspline.hpp"
 #include "flatquad/spline/knot_vector.hpp"
@@ -172,7 +172,7 @@ inline std::vector<DetourCandidate> detour_candidates(const PlanningProblem& pro
     for (int k = 0; k <= samples; ++k) {
       const double u = static_cast<double>(k) / samples;
       const Eigen::Vector3d p = p0 + u * d;
-      const double h = obstacle_constraint(s, p[0], p[1], p[2]);
+      const double h = level_set<PowerMethod::kStdPow>(s, p[0], p[1], p[2]);
       if (h < worst) worst = h, worst_u = u;
     }
     if (!(worst < 0.0)) continue;
@@ -182,7 +182,7 @@ inline std::vector<DetourCandidate> detour_candidates(const PlanningProblem& pro
     // half-extent of the constraint surface along the normal (bounding box)
     double extent = 0.0;
     for (int a = 0; a < 3; ++a) {
-      extent += std::abs(normal[a]) * s.semi_axes[a] * std::pow(s.level, 1.0 / s.exponents[a]);
+      extent += std::abs(normal[a]) * axis_coordinate(s, a, s.level);
     }
     // offset from the line's closest point to the centre, along the normal
     const Eigen::Vector3d q = p0 + worst_u * d;

@@ -10,7 +10,7 @@
 
 #include "flatquad/flatness/flat_jet.hpp"
 #include "flatquad/nlp/problem.hpp"
-#include "flatquad/planning/flat_trajectory.hpp"
+#include "flatquad/trajectory/flat_trajectory.hpp"
 
 namespace flatquad {
 

@@ -129,7 +129,7 @@ inline void validate_planning_problem(const PlanningProblem& p) {
                 ": expected a finite centre, positive semi-axes and exponents >= 2");
     const ConstraintSurface s = constraint_surface(ob, p.safety_margin);
     for (const BoundaryState* b : {&p.start, &p.goal}) {
-      require(obstacle_constraint(s, b->position[0], b->position[1], b->position[2]) > 0.0,
+      require(level_set<PowerMethod::kStdPow>(s, b->position[0], b->position[1], b->position[2]) > 0.0,
               std::string(b == &p.start ? "start" : "goal") + " position: inside obstacle " +
                   (ob.name.empty() ? std::to_string(i + 1) : ob.name) + " (margin included)");
     }
@@ -185,7 +185,7 @@ inline std::vector<ConstraintSite> initial_sites(const PlanningProblem& problem,
         const ConstraintSurface& s = fam.function.surface;
         bool near = true;
         for (int a = 0; a < 3 && near; ++a) {
-          const double half = s.semi_axes[a] * std::pow(s.level, 1.0 / s.exponents[a]);
+          const double half = axis_coordinate(s, a, s.level);
           near =
               std::abs(jets[k](a, 0) - s.center[a]) <= half + options.obstacle_screening_distance;
         }

@@ -12,7 +12,7 @@
 
 #include "flatquad/core/vehicle.hpp"
 #include "flatquad/nlp/problem.hpp"
-#include "flatquad/planning/obstacle.hpp"
+#include "flatquad/geometry/superellipsoid.hpp"
 #include "flatquad/spline/collocation.hpp"
 
 namespace flatquad {

@@ -18,7 +18,7 @@
 #include "flatquad/autodiff/dual2.hpp"
 #include "flatquad/core/vehicle.hpp"
 #include "flatquad/flatness/flatness_map.hpp"
-#include "flatquad/planning/obstacle.hpp"
+#include "flatquad/geometry/superellipsoid.hpp"
 
 namespace flatquad {
 
@@ -176,75 +176,6 @@ inline EntryList entries_of(const PointFunction& f) {
   return list;
 }
 
-namespace detail {
-
-// x^n for a small non-negative integer n, by repeated squaring.
-inline double integer_power(double x, int n) {
-  double r = 1.0;
-  while (n > 0) {
-    if (n & 1) r *= x;
-    x *= x;
-    n >>= 1;
-  }
-  return r;
-}
-
-// |a|^p with its first and second derivatives; integer exponents (the paper's 2 and 10) avoid
-// std::pow, which dominates the dense-grid check otherwise.
-inline void pow_abs_with_derivatives(double a, double p, double* f0, double* f1, double* f2) {
-  const double x = std::abs(a);
-  const double sign = a < 0.0 ? -1.0 : 1.0;
-  if (x == 0.0) {  // p >= 2 (validated): smooth at 0
-    *f0 = 0.0;
-    *f1 = 0.0;
-    *f2 = p == 2.0 ? 2.0 : 0.0;
-    return;
-  }
-  double xm2;  // x^(p - 2)
-  if (p == std::floor(p) && p >= 2.0 && p <= 64.0) {
-    xm2 = integer_power(x, static_cast<int>(p) - 2);
-  } else {
-    xm2 = std::pow(x, p - 2.0);
-  }
-  *f2 = p * (p - 1.0) * xm2;
-  *f1 = sign * p * xm2 * x;
-  *f0 = xm2 * x * x;
-}
-
-// |a|^p alone, bit for bit the f0 of pow_abs_with_derivatives (the dense check and the NLP's
-// value passes need no derivatives).
-inline double fast_pow_abs(double a, double p) {
-  const double x = std::abs(a);
-  if (x == 0.0) return 0.0;
-  const double xm2 = p == std::floor(p) && p >= 2.0 && p <= 64.0
-                         ? integer_power(x, static_cast<int>(p) - 2)
-                         : std::pow(x, p - 2.0);
-  return xm2 * x * x;
-}
-template <int N>
-autodiff::Dual1<N> fast_pow_abs(const autodiff::Dual1<N>& a, double p) {
-  double f0, f1, f2;
-  pow_abs_with_derivatives(a.v, p, &f0, &f1, &f2);
-  return autodiff::detail::chain1(a, f0, f1);
-}
-template <int N>
-autodiff::Dual2<N> fast_pow_abs(const autodiff::Dual2<N>& a, double p) {
-  double f0, f1, f2;
-  pow_abs_with_derivatives(a.v, p, &f0, &f1, &f2);
-  return autodiff::detail::chain(a, f0, f1, f2);
-}
-
-}  // namespace detail
-
-/// h of eq. (20) on surface s, the same function as obstacle_constraint() in obstacle.hpp
-/// (tested to agree), with fast integer powers.
-template <class S>
-S obstacle_level(const ConstraintSurface& s, const S& x, const S& y, const S& z) {
-  return detail::fast_pow_abs((x - s.center[0]) / s.semi_axes[0], s.exponents[0]) +
-         detail::fast_pow_abs((y - s.center[1]) / s.semi_axes[1], s.exponents[1]) +
-         detail::fast_pow_abs((z - s.center[2]) / s.semi_axes[2], s.exponents[2]) - s.level;
-}
-
 /// Evaluates f on the physical jet entries e (in the order of entries_of(f)), for S = double or
 /// autodiff::Dual2<N>. Outside the flatness domain (g + z'' <= 0) the value may be meaningless
 /// but stays finite where the formulas allow; callers check std::isfinite.
@@ -260,7 +191,7 @@ S evaluate_point_function(const PointFunction& f, const S* e, const VehicleParam
       return sum;
     }
     case PointFunctionKind::kObstacle: {
-      const S h = obstacle_level(f.surface, e[0], e[1], e[2]);
+      const S h = level_set(f.surface, e[0], e[1], e[2]);
       if (!f.logarithmic) return h;
       // log(L + level) - log(level): the same sign and zero set as h, better scaled
       using std::log;

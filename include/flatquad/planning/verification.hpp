@@ -6,10 +6,9 @@
 // violation with its time, and for obstacles the depth in metres into the constraint surface;
 // plus the smallest Euclidean clearance from the path to any nominal obstacle surface.
 //
-// Jets on the grid come from a piecewise-polynomial copy of the flat trajectory (Taylor
-// coefficients at each knot interval's midpoint, evaluated by Horner's rule), exact up to
-// rounding; distances use a fast projection onto the superellipsoid (Newton inside, Illinois
-// outside), checked against signed_distance() of obstacle.hpp by the tests.
+// Jets on the grid come from a piecewise-polynomial copy of the flat trajectory
+// (trajectory/piecewise_polynomial_jet.hpp); obstacle values and distances from
+// geometry/superellipsoid.hpp and geometry/distance.hpp.
 #pragma once
 
 #include <algorithm>
@@ -23,236 +22,36 @@
 #include <Eigen/Core>
 
 #include "flatquad/core/error.hpp"
+#include "flatquad/geometry/distance.hpp"
+#include "flatquad/geometry/superellipsoid.hpp"
 #include "flatquad/planning/constraint_set.hpp"
-#include "flatquad/planning/flat_trajectory.hpp"
-#include "flatquad/planning/obstacle.hpp"
 #include "flatquad/planning/plan_result.hpp"
 #include "flatquad/planning/planning_problem.hpp"
 #include "flatquad/planning/point_functions.hpp"
+#include "flatquad/trajectory/flat_trajectory.hpp"
+#include "flatquad/trajectory/piecewise_polynomial_jet.hpp"
 
 namespace flatquad {
 
-/// The flat trajectory as polynomial pieces, one per knot interval, for fast dense evaluation.
-class PiecewisePolynomialJet {
- public:
-  explicit PiecewisePolynomialJet(const FlatTrajectory& trajectory)
-      : t0_(trajectory.t0()), duration_(trajectory.duration()) {
-    const KnotVector& kv = trajectory.knots();
-    degree_ = kv.order() - 1;
-    breaks_ = kv.breakpoints();
-    const int r = kv.order();
-    std::array<double, kMaxSplineOrder * kMaxSplineOrder> b{};
-    std::vector<double> factorial(static_cast<std::size_t>(r), 1.0);
-    for (int k = 1; k < r; ++k)
-      factorial[static_cast<std::size_t>(k)] = factorial[static_cast<std::size_t>(k - 1)] * k;
-    for (std::size_t i = 0; i + 1 < breaks_.size(); ++i) {
-      const double m = 0.5 * (breaks_[i] + breaks_[i + 1]);
-      const double h = 0.5 * (breaks_[i + 1] - breaks_[i]);
-      const int first = basis_derivatives(kv, m, r - 1, b.data());
-      Piece piece;
-      piece.mid = m;
-      piece.half = h;
-      for (int a = 0; a < 3; ++a) {
-        const Eigen::VectorXd& alpha = trajectory.control_points(a);
-        double hk = 1.0;
-        for (int k = 0; k < r; ++k) {
-          double d = 0.0;
-          for (int j = 0; j < r; ++j)
-            d += b[static_cast<std::size_t>(k * r + j)] * alpha[first + j];
-          piece.c[static_cast<std::size_t>(a)][static_cast<std::size_t>(k)] =
-              d * hk / factorial[static_cast<std::size_t>(k)];
-          hk *= h;
-        }
-      }
-      pieces_.push_back(piece);
-    }
-  }
-
-  double t0() const { return t0_; }
-  double tf() const { return t0_ + duration_; }
-
-  /// Normalized time of t.
-  double to_tau(double t) const { return 2.0 * (t - t0_) / duration_ - 1.0; }
-  double to_time(double tau) const { return t0_ + 0.5 * (tau + 1.0) * duration_; }
-
-  /// Jet at normalized time tau (clamped to [-1, 1]), column k = d^k/dt^k for k = 0..max_order
-  /// (at most 4; higher columns are zero).
-  FlatJet jet_at_tau(double tau, int max_order = 4) const {
-    max_order = std::clamp(max_order, 0, 4);
-    return jet_at_tau(tau, {max_order, max_order, max_order});
-  }
-
-  /// The same with a highest order per axis (x, y, z): entries up to an axis's order are bit for
-  /// bit those of jet_at_tau(tau, k) for any k >= it; higher ones are zero.
-  FlatJet jet_at_tau(double tau, const std::array<int, 3>& axis_order) const {
-    tau = std::clamp(tau, -1.0, 1.0);
-    std::size_t i = static_cast<std::size_t>(std::upper_bound(breaks_.begin(), breaks_.end(), tau) -
-                                             breaks_.begin());
-    i = std::clamp<std::size_t>(i == 0 ? 0 : i - 1, 0, pieces_.size() - 1);
-    const Piece& p = pieces_[i];
-    const double u = (tau - p.mid) / p.half;
-    const double scale = (2.0 / duration_) / p.half;  // d/dt = scale d/du
-    FlatJet J = FlatJet::Zero();
-    for (int a = 0; a < 3; ++a) {
-      const int max_order = std::clamp(axis_order[static_cast<std::size_t>(a)], 0, 4);
-      // Horner with derivatives: d[k] = k-th derivative / k!
-      std::array<double, 5> d{};
-      const auto& c = p.c[static_cast<std::size_t>(a)];
-      for (int k = degree_; k >= 0; --k) {
-        for (int j = max_order; j >= 1; --j) {
-          d[static_cast<std::size_t>(j)] =
-              d[static_cast<std::size_t>(j)] * u + d[static_cast<std::size_t>(j - 1)];
-        }
-        d[0] = d[0] * u + c[static_cast<std::size_t>(k)];
-      }
-      double f = 1.0, sc = 1.0;
-      for (int k = 0; k <= max_order; ++k) {
-        J(a, k) = d[static_cast<std::size_t>(k)] * f * sc;
-        f *= (k + 1);
-        sc *= scale;
-      }
-    }
-    return J;
-  }
-
- private:
-  struct Piece {
-    double mid = 0.0, half = 1.0;
-    std::array<std::array<double, kMaxSplineOrder>, 3> c{};
-  };
-  double t0_ = 0.0, duration_ = 1.0;
-  int degree_ = 0;
-  std::vector<double> breaks_;
-  std::vector<Piece> pieces_;
-};
-
 namespace detail {
 
-// |a|^p for the dense check, bit for bit detail::fast_pow_abs(a, p) (point_functions.hpp) with
-// the integer test done once per obstacle: n = p - 2 when p is an integer in [2, 64], else -1.
-// The paper's exponents 2 and 10 take the explicit squarings the general loop performs.
-inline double dense_pow_abs(double a, double p, int n) {
-  const double x = std::abs(a);
-  if (x == 0.0) return 0.0;
-  double xm2;
-  switch (n) {
-    case -1:
-      xm2 = std::pow(x, p - 2.0);
-      break;
-    case 0:
-      xm2 = 1.0;
-      break;
-    case 8: {
-      const double x2 = x * x, x4 = x2 * x2;
-      xm2 = x4 * x4;
-      break;
-    }
-    default:
-      xm2 = integer_power(x, n);
-  }
-  return xm2 * x * x;
-}
-
 // An obstacle family's value on the dense grid: evaluate_point_function() of kObstacle, bit for
-// bit, without its per-call dispatch and exponent tests.
+// bit, with the exponents classified once (geometry/superellipsoid.hpp's LevelSet).
 struct DenseObstacle {
-  ConstraintSurface s;
-  std::array<int, 3> n{};
+  LevelSet level_set;
   bool logarithmic = false;
 
-  explicit DenseObstacle(const PointFunction& f) : s(f.surface), logarithmic(f.logarithmic) {
-    for (int i = 0; i < 3; ++i) {
-      const double p = s.exponents[i];
-      n[static_cast<std::size_t>(i)] =
-          p == std::floor(p) && p >= 2.0 && p <= 64.0 ? static_cast<int>(p) - 2 : -1;
-    }
-  }
+  explicit DenseObstacle(const PointFunction& f)
+      : level_set(f.surface), logarithmic(f.logarithmic) {}
   double value(const FlatJet& J) const {
-    const double h =
-        dense_pow_abs((J(0, 0) - s.center[0]) / s.semi_axes[0], s.exponents[0], n[0]) +
-        dense_pow_abs((J(1, 0) - s.center[1]) / s.semi_axes[1], s.exponents[1], n[1]) +
-        dense_pow_abs((J(2, 0) - s.center[2]) / s.semi_axes[2], s.exponents[2], n[2]) - s.level;
+    const double h = level_set(J(0, 0), J(1, 0), J(2, 0));
     if (!logarithmic) return h;
-    return std::log(h + s.level) - std::log(s.level);
+    const double level = level_set.surface().level;
+    return std::log(h + level) - std::log(level);
   }
 };
 
-// v + mu k v^(e-1) = u for v in [0, u] (mu, k > 0, e >= 2): Newton from the right, where the
-// left side is increasing and convex, so the iterates decrease monotonically to the root.
-inline double shrink_newton(double u, double mu, double k, double e) {
-  if (u <= 0.0) return 0.0;
-  double v = std::min(u, std::pow(u / (mu * k), 1.0 / (e - 1.0)));
-  const bool integral = e == std::floor(e) && e <= 64.0;
-  for (int it = 0; it < 100; ++it) {
-    const double p = integral ? integer_power(v, static_cast<int>(e) - 2) : std::pow(v, e - 2.0);
-    const double g = v + mu * k * p * v - u;
-    const double dg = 1.0 + mu * k * (e - 1.0) * p;
-    const double step = g / dg;
-    v -= step;
-    if (v < 0.0) v = 0.0;
-    if (std::abs(step) <= 1e-15 * u) break;
-  }
-  return v;
-}
-
-// Euclidean distance from an outside point (componentwise |p - c| = u, sum > level) to the
-// surface sum (v_i / a_i)^e_i = level: the KKT point v_i(mu) of the projection, with mu found by
-// the Illinois method on log(sum(mu)) = log(level) in log(mu).
-inline double fast_outside_distance(const ConstraintSurface& s, const Eigen::Vector3d& u) {
-  std::array<double, 3> k{};
-  for (int i = 0; i < 3; ++i)
-    k[static_cast<std::size_t>(i)] = s.exponents[i] / std::pow(s.semi_axes[i], s.exponents[i]);
-  auto point = [&](double mu) {
-    Eigen::Vector3d v;
-    for (int i = 0; i < 3; ++i)
-      v[i] = shrink_newton(u[i], mu, k[static_cast<std::size_t>(i)], s.exponents[i]);
-    return v;
-  };
-  auto residual = [&](double log_mu) {
-    const Eigen::Vector3d v = point(std::exp(log_mu));
-    return std::log(surface_sum(s, v)) - std::log(s.level);
-  };
-  // bracket: residual decreases in mu
-  double a = -30.0, b = 0.0;
-  double fa = residual(a), fb = residual(b);
-  for (int it = 0; it < 60 && fb > 0.0; ++it) {
-    a = b, fa = fb;
-    b += 2.0;
-    fb = residual(b);
-  }
-  for (int it = 0; it < 60 && fa < 0.0; ++it) {
-    b = a, fb = fa;
-    a -= 10.0;
-    fa = residual(a);
-  }
-  int side = 0;
-  double x = b;
-  for (int it = 0; it < 200; ++it) {
-    x = (a * fb - b * fa) / (fb - fa);
-    const double fx = residual(x);
-    if (std::abs(fx) < 1e-15 || std::abs(b - a) < 1e-13) break;
-    if (fx * fb > 0.0) {
-      b = x, fb = fx;
-      if (side == -1) fa *= 0.5;
-      side = -1;
-    } else {
-      a = x, fa = fx;
-      if (side == 1) fb *= 0.5;
-      side = 1;
-    }
-  }
-  return (point(std::exp(x)) - u).norm();
-}
-
 }  // namespace detail
-
-/// Signed distance [m] from p to the surface: positive outside (exact Euclidean distance, fast),
-/// negative inside (the depth of signed_distance() in obstacle.hpp).
-inline double surface_distance(const ConstraintSurface& s, const Eigen::Vector3d& p) {
-  const Eigen::Vector3d u = (p - s.center).cwiseAbs();
-  if (detail::surface_sum(s, u) > s.level) return detail::fast_outside_distance(s, u);
-  return signed_distance(s, p);
-}
 
 /// The dense verification grid in normalized time: points_per_interval points per interval of
 /// the (sorted) collocation points, both ends included.
@@ -297,29 +96,11 @@ inline void add_obstacle_clearance(const PlanningProblem& problem,
   std::vector<Candidate> candidates;
   std::vector<double> proxy(ng);
   for (std::size_t i = 0; i < problem.obstacles.size(); ++i) {
-    const ConstraintSurface s = nominal_surface(problem.obstacles[i]);
-    std::array<int, 3> n{};  // integer exponents recognized once (detail::dense_pow_abs)
-    for (int a = 0; a < 3; ++a) {
-      const double p = s.exponents[a];
-      n[static_cast<std::size_t>(a)] =
-          p == std::floor(p) && p >= 2.0 && p <= 64.0 ? static_cast<int>(p) - 2 : -1;
-    }
-    for (std::size_t g = 0; g < ng; ++g) {
-      const Eigen::Vector3d d = position[g] - s.center;
-      double sum = 0.0, grad2 = 0.0;
-      for (int a = 0; a < 3; ++a) {
-        const double x = std::abs(d[a]) / s.semi_axes[a];
-        const double xp =
-            detail::dense_pow_abs(x, s.exponents[a], n[static_cast<std::size_t>(a)]);
-        sum += xp;
-        const double gr = x > 0.0 ? s.exponents[a] * xp / (x * s.semi_axes[a]) : 0.0;
-        grad2 += gr * gr;
-      }
-      proxy[g] = grad2 > 0.0 ? (sum - s.level) / std::sqrt(grad2) : -kUnbounded;
-    }
+    const LevelSet level_set(nominal_surface(problem.obstacles[i]));
+    for (std::size_t g = 0; g < ng; ++g) proxy[g] = level_set.first_order_distance(position[g]);
     const std::size_t g =
         static_cast<std::size_t>(std::min_element(proxy.begin(), proxy.end()) - proxy.begin());
-    candidates.push_back({i, g, surface_distance(s, position[g])});
+    candidates.push_back({i, g, signed_distance(level_set.surface(), position[g])});
   }
   double smallest = kUnbounded;
   for (const Candidate& c : candidates) smallest = std::min(smallest, c.distance);
@@ -329,19 +110,19 @@ inline void add_obstacle_clearance(const PlanningProblem& problem,
     const ConstraintSurface s = nominal_surface(problem.obstacles[c.obstacle]);
     const std::size_t g = c.g, lo = g == 0 ? 0 : g - 1, hi = std::min(ng - 1, g + 1);
     std::array<double, 3> taus{grid[lo], grid[g], grid[hi]};
-    std::array<double, 3> d{surface_distance(s, position[lo]), c.distance,
-                            surface_distance(s, position[hi])};
+    std::array<double, 3> d{signed_distance(s, position[lo]), c.distance,
+                            signed_distance(s, position[hi])};
     // walk downhill along the grid if the proxy's minimum is off the true one
     std::size_t at = g;
     for (int step = 0; step < 50; ++step) {
       if (d[0] < d[1] && at > 1) {
         --at;
         taus = {grid[at - 1], grid[at], grid[at + 1]};
-        d = {surface_distance(s, position[at - 1]), d[0], d[1]};
+        d = {signed_distance(s, position[at - 1]), d[0], d[1]};
       } else if (d[2] < d[1] && at + 2 < ng) {
         ++at;
         taus = {grid[at - 1], grid[at], grid[at + 1]};
-        d = {d[1], d[2], surface_distance(s, position[at + 1])};
+        d = {d[1], d[2], signed_distance(s, position[at + 1])};
       } else {
         break;
       }
@@ -356,7 +137,7 @@ inline void add_obstacle_clearance(const PlanningProblem& problem,
         // d'(t) is linear through s1 at the first midpoint and s2 at the second
         const double tau_min =
             std::clamp(0.5 * (taus[0] + taus[1]) - s1 / curvature, taus[0], taus[2]);
-        const double dm = surface_distance(s, poly.jet_at_tau(tau_min, 0).col(0));
+        const double dm = signed_distance(s, poly.jet_at_tau(tau_min, 0).col(0));
         if (dm < best) best = dm, best_tau = tau_min;
       }
     }
@@ -465,7 +246,7 @@ DenseCheck check_dense_grid_on(const PlanningProblem& problem,
       cv.constraint += (value - upper >= fam.lower - value) ? " max" : " min";
     }
     if (fam.kind == ConstraintFamilyKind::kObstacle && v[worst] > 0.0) {
-      cv.depth = std::max(0.0, -surface_distance(fam.function.surface, positions[worst]));
+      cv.depth = std::max(0.0, -signed_distance(fam.function.surface, positions[worst]));
     }
     rep.per_constraint.push_back(cv);
     if (cv.violation > rep.worst.violation) rep.worst = cv;
