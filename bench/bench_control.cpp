@@ -58,10 +58,10 @@ struct Scenario {
 
 FlatTrajectory planned(const PlanningProblem& problem) {
   const PlanResult r = plan(problem);
-  if (!r.has_trajectory) {
+  if (!r.has_trajectory()) {
     throw std::runtime_error("bench_control: planning " + problem.name + " failed: " + r.message);
   }
-  return r.trajectory;
+  return r.trajectory.bspline();
 }
 
 /// Simulation 1 (Sec. 7.1, scenarios/paper-sim1.yaml): alpha = 0.4 = Delta_l / l, d_x = d_y =

@@ -181,7 +181,7 @@ void run_warm(benchmark::State& state, const PlanningProblem& problem,
     }
     return;
   }
-  options.initial_trajectory = cold.trajectory;
+  options.initial_trajectory = cold.trajectory.bspline();
   options.initial_rows = cold.row_sites;
   run_plan(state, problem, options);
 }

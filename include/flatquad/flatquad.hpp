@@ -12,7 +12,7 @@
 //   flatquad/simulation/disturbance_expression.hpp  flatquad::muparser
 #pragma once
 
-#include "flatquad/autodiff/dual2.hpp"
+#include "flatquad/detail/autodiff/dual2.hpp"
 #include "flatquad/control/controller_options.hpp"
 #include "flatquad/control/flatness_controllers.hpp"
 #include "flatquad/control/gains.hpp"

@@ -351,7 +351,7 @@ void write_plan_summary(JsonWriter& j, const Scenario& scenario, const PlanResul
   j.key("status").value(to_string(r.status));
   j.key("verified").value(r.status == PlanStatus::kVerified);
   j.key("message").value(r.message);
-  j.key("method").value(r.method);
+  j.key("method").value(to_string(r.method));
   j.key("cost").value(info.cost);
   j.key("solver").begin_object();
   j.key("requested").value(info.solver);
@@ -398,8 +398,8 @@ void write_plan_summary(JsonWriter& j, const Scenario& scenario, const PlanResul
   j.key("rows").value(info.csv_rows);
   j.end_object();
   j.key("trajectory");
-  if (r.has_trajectory && r.method == "flat") {
-    write_trajectory_json(j, r.trajectory);
+  if (r.trajectory.is_bspline()) {
+    write_trajectory_json(j, r.trajectory.bspline());
   } else {
     j.null();
   }
@@ -436,7 +436,7 @@ std::string plan_report_text(const Scenario& scenario, const PlanResult& r,
   };
   s += "flatquad-plan: " + scenario.name + " (" + scenario.file + ")\n";
   row("status", status_with_message(to_string(r.status), r.message));
-  row("method", r.method + ", cost " + info.cost);
+  row("method", std::string(to_string(r.method)) + ", cost " + info.cost);
   row("solver", (r.solve.solver.empty() ? info.solver : r.solve.solver) + ": " +
                     nlp::to_string(r.solve.status) +
                     (r.solve.message.empty() ? "" : " (" + r.solve.message + ")") + ", " +

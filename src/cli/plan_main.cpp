@@ -107,27 +107,24 @@ int run(int argc, char** argv) {
   info.solver = scenario.problem.solver.name;
   const bool usable = result.status == PlanStatus::kVerified ||
                       result.status == PlanStatus::kUnverified;
-  std::function<flatquad::FlatJet(double)> sample = result.sample;
-  if (!sample && result.has_trajectory) {
-    const flatquad::FlatTrajectory trajectory = result.trajectory;
-    sample = [trajectory](double t) { return trajectory.jet<4>(t); };
-  }
+  const flatquad::PlannedTrajectory& planned = result.trajectory;
   const double t0 = scenario.problem.t0;
   const double tf = t0 + result.horizon;
 
   int exit_code = usable ? cli::kExitOk : cli::kExitFailure;
   try {
-    if (usable && sample && result.horizon > 0.0) {
-      const std::string csv = cli::plan_csv(sample, t0, tf, scenario.problem.vehicle, rate);
+    if (usable && planned && result.horizon > 0.0) {
+      const std::string csv = cli::plan_csv([&planned](double t) { return planned.jet(t); }, t0,
+                                            tf, scenario.problem.vehicle, rate);
       info.csv_path = output;
       info.csv_rows = static_cast<int>(cli::sample_times(t0, tf, rate).size());
       cli::write_file_atomically(output, csv);
-    } else if (!usable && save_failed && !result.trajectory.knots().knots().empty()) {
-      // The last iterate is kept in `trajectory` for diagnosis even when has_trajectory is false.
-      const flatquad::FlatTrajectory last = result.trajectory;
+    } else if (!usable && save_failed && result.last_iterate) {
+      // The solver's last iterate, kept for diagnosis when the plan failed.
+      const flatquad::PlannedTrajectory& last = result.last_iterate;
       const std::string path = failed_path(output);
       cli::write_file_atomically(
-          path, cli::plan_csv([&last](double t) { return last.jet<4>(t); }, last.t0(), last.tf(),
+          path, cli::plan_csv([&last](double t) { return last.jet(t); }, last.t0(), last.tf(),
                               scenario.problem.vehicle, rate));
       cli::print_warning("the solver's last iterate (NOT a valid plan) is in " + path);
     }
@@ -153,10 +150,7 @@ int run(int argc, char** argv) {
     if (!result.message.empty()) {
       why = cli::status_with_message(why, result.message);
     } else if (result.status == PlanStatus::kVerificationFailed) {
-      why += ": " + result.verification.worst.constraint + " violated at t = " +
-             cli::format_short(result.verification.worst.time) + " s by " +
-             cli::format_short(result.verification.worst.violation) + " (" +
-             cli::format_short(result.verification.worst.depth) + " m deep)";
+      why += ": " + flatquad::describe(result.verification.worst);
     } else {
       why += ": " + std::string(flatquad::nlp::to_string(result.solve.status)) +
              (result.solve.message.empty() ? "" : " (" + result.solve.message + ")");

@@ -190,7 +190,7 @@ int run(int argc, char** argv) {
     }
     const bool usable = planned.status == PlanStatus::kVerified ||
                         planned.status == PlanStatus::kUnverified;
-    if (!usable || !planned.has_trajectory) {
+    if (!usable || !planned.trajectory.is_bspline()) {
       std::cout << cli::plan_report_text(scenario, planned, plan_info);
       cli::print_error(scenario.file + ": planning failed: " +
                        cli::status_with_message(to_string(planned.status), planned.message) +
@@ -200,7 +200,7 @@ int run(int argc, char** argv) {
     if (planned.status == PlanStatus::kUnverified) {
       cli::print_warning("tracking an UNVERIFIED plan (verify.on_violation is warn)");
     }
-    reference = planned.trajectory;
+    reference = planned.trajectory.bspline();
     have_planned = true;
     if (!quiet) std::cout << cli::plan_report_text(scenario, planned, plan_info) << "\n";
   } else {

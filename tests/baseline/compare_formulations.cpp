@@ -16,9 +16,8 @@
 
 #include "comparison_helpers.hpp"
 #include "flatquad/planning/constraint_set.hpp"
-#include "flatquad/planning/flat_planning_nlp.hpp"
-#include "flatquad/planning/full_collocation_nlp.hpp"
-#include "flatquad/planning/full_collocation_planner.hpp"
+#include "flatquad/planning/flat/flat_planning_nlp.hpp"
+#include "flatquad/planning/full_collocation/full_collocation_nlp.hpp"
 #include "flatquad/planning/initial_guess.hpp"
 #include "flatquad/planning/planner.hpp"
 #include "flatquad/solvers/ipopt_solver.hpp"
@@ -165,7 +164,7 @@ int main(int argc, char** argv) {
   auto plan_row = [](const char* name, const PlanResult& r, double median_ms) {
     std::printf("%-30s %-10s vars %4d rows %4d solves %2d objective %.6f jerk %.6f  %10.2f ms\n",
                 name, to_string(r.status), r.num_variables, r.num_constraints, r.solves,
-                r.objective, r.sample ? testing::derivative_cost(r.sample, 0.0, 5.0) : -1.0,
+                r.objective, r.has_trajectory() ? testing::derivative_cost(testing::sampler(r.trajectory), 0.0, 5.0) : -1.0,
                 median_ms);
   };
   plan_row("flat / Ipopt", flat_plan, flat_planned.median_ms);

@@ -10,11 +10,17 @@
 #include <Eigen/Core>
 
 #include "flatquad/flatness/flat_jet.hpp"
-#include "flatquad/planning/gauss_legendre.hpp"
+#include "flatquad/planning/detail/gauss_legendre.hpp"
+#include "flatquad/planning/planned_trajectory.hpp"
 
 namespace flatquad::testing {
 
 using JetSampler = std::function<FlatJet(double)>;
+
+/// The jets of a plan's trajectory (which must outlive the sampler).
+inline JetSampler sampler(const PlannedTrajectory& trajectory) {
+  return [&trajectory](double t) { return trajectory.jet(t); };
+}
 
 /// integral_t0^tf |F^(order)(t)|^2 dt by Gauss-Legendre quadrature with `points` nodes. Exact
 /// for polynomial pieces of degree < points; both the flat spline (degree 11, one piece) and the

@@ -8,7 +8,7 @@
 
 #include "classic_problems.hpp"
 #include "flatquad/planning/constraint_set.hpp"
-#include "flatquad/planning/flat_planning_nlp.hpp"
+#include "flatquad/planning/flat/flat_planning_nlp.hpp"
 #include "flatquad/planning/initial_guess.hpp"
 #include "flatquad/solvers/ipopt_solver.hpp"
 #include "flatquad/solvers/nlopt_solver.hpp"

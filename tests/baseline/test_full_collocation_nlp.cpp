@@ -12,7 +12,7 @@
 #include "allocation_counter.hpp"
 
 #include "flatquad/model/quadrotor_model.hpp"
-#include "flatquad/planning/full_collocation_nlp.hpp"
+#include "flatquad/planning/full_collocation/full_collocation_nlp.hpp"
 #include "nlp_derivative_check.hpp"
 #include "paper_scenarios.hpp"
 

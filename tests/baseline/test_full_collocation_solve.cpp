@@ -11,8 +11,7 @@
 
 #include "comparison_helpers.hpp"
 #include "flatquad/model/quadrotor_model.hpp"
-#include "flatquad/planning/full_collocation_nlp.hpp"
-#include "flatquad/planning/full_collocation_planner.hpp"
+#include "flatquad/planning/full_collocation/full_collocation_nlp.hpp"
 #include "flatquad/planning/planner.hpp"
 #include "flatquad/simulation/cvode_integrator.hpp"
 #include "flatquad/solvers/ipopt_solver.hpp"
@@ -89,7 +88,7 @@ TEST(FullCollocationSolve, LiteralNodesCutObstaclesBetweenNodesAndRefinementRepa
   problem.verify.on_violation = OnViolation::kWarn;
   const PlanResult literal = plan_full_collocation(problem);
   ASSERT_EQ(literal.status, PlanStatus::kUnverified) << literal.message;
-  EXPECT_TRUE(literal.has_trajectory);
+  EXPECT_TRUE(literal.has_trajectory());
   EXPECT_NE(literal.message.find("UNVERIFIED"), std::string::npos);
   EXPECT_GT(literal.verification.worst.depth, 0.01);  // measured 0.032 m into block 1
   EXPECT_NE(literal.verification.worst.constraint.find("block 1"), std::string::npos);
@@ -104,7 +103,7 @@ TEST(FullCollocationSolve, LiteralNodesCutObstaclesBetweenNodesAndRefinementRepa
   problem.verify.refine = false;
   const PlanResult failed = plan_full_collocation(problem);
   EXPECT_EQ(failed.status, PlanStatus::kVerificationFailed);
-  EXPECT_FALSE(failed.has_trajectory);
+  EXPECT_FALSE(failed.has_trajectory());
 }
 
 TEST(FullCollocationSolve, PlanDispatchesOnTheMethod) {
@@ -113,7 +112,7 @@ TEST(FullCollocationSolve, PlanDispatchesOnTheMethod) {
   problem.verify.refine = false;
   problem.verify.on_violation = OnViolation::kWarn;
   const PlanResult r = plan(problem);
-  EXPECT_EQ(r.method, "full_collocation");
+  EXPECT_EQ(r.method, PlanningMethod::kFullCollocation);
   EXPECT_EQ(r.num_variables, 325);
   EXPECT_EQ(r.status, PlanStatus::kUnverified) << r.message;
   EXPECT_EQ(static_cast<int>(r.collocation_times.size()), 25);
@@ -123,6 +122,85 @@ TEST(FullCollocationSolve, PlanDispatchesOnTheMethod) {
   const PlanResult invalid = plan(problem);
   EXPECT_EQ(invalid.status, PlanStatus::kInvalidProblem);
   EXPECT_NE(invalid.message.find("chebyshev_gauss_lobatto"), std::string::npos) << invalid.message;
+}
+
+// Full collocation runs in the planner's one driver: the flat-only options are refused in words
+// (the message names the field), the others are honoured.
+TEST(FullCollocationSolve, RefusesTheFlatMethodsOptionsNamingTheField) {
+  PlanningProblem problem = testing::paper_simulation_1();
+  problem.method = PlanningMethod::kFullCollocation;
+  auto refused = [&problem](const PlannerOptions& options, const std::string& field) {
+    const PlanResult r = plan(problem, options);
+    EXPECT_EQ(r.status, PlanStatus::kInvalidProblem) << field;
+    EXPECT_NE(r.message.find("PlannerOptions::" + field + ":"), std::string::npos) << r.message;
+    EXPECT_EQ(r.solves, 0) << field;
+  };
+  PlannerOptions o;
+  o.nlp.obstacle_form = ObstacleForm::kLevelSet;
+  refused(o, "nlp");
+  o = PlannerOptions();
+  o.refinement_stride = 3;
+  refused(o, "refinement_stride");
+  o = PlannerOptions();
+  o.obstacle_refinement_stride = 2;
+  refused(o, "obstacle_refinement_stride");
+  o = PlannerOptions();
+  o.initial_rows.push_back({0, 1.0});
+  refused(o, "initial_rows");
+}
+
+// Screening drops node rows the guess never comes near and refinement adds back those the
+// solution needs: the plan is verified, on fewer rows, at the same optimum.
+TEST(FullCollocationSolve, ScreeningKeepsFewerRowsAndTheSameVerifiedOptimum) {
+  PlanningProblem problem = testing::paper_simulation_1();
+  problem.method = PlanningMethod::kFullCollocation;
+  const PlanResult every = plan(problem, PlannerOptions::every_row());
+  PlannerOptions screened;  // the library default: 1 m and lift screening
+  const PlanResult fewer = plan(problem, screened);
+  ASSERT_EQ(every.status, PlanStatus::kVerified) << every.message;
+  ASSERT_EQ(fewer.status, PlanStatus::kVerified) << fewer.message;
+  EXPECT_LT(fewer.num_constraints, every.num_constraints);
+  EXPECT_EQ(fewer.num_variables, every.num_variables);
+  EXPECT_NEAR(fewer.objective, every.objective, 1e-3 * every.objective);
+  // the same route: every obstacle passed on the same side, within 0.2 m everywhere (measured
+  // 0.089 m: refinement placed its rows between nodes elsewhere)
+  for (const Superellipsoid& ob : problem.obstacles) {
+    EXPECT_EQ(testing::winding_number(testing::sampler(fewer.trajectory),
+                                      testing::sampler(every.trajectory), 0.0, 5.0,
+                                      ob.center.head<2>()),
+              0)
+        << ob.name;
+  }
+  double distance = 0.0;
+  for (int k = 0; k <= 500; ++k) {
+    const double t = 5.0 * k / 500;
+    distance = std::max(distance,
+                        (fewer.trajectory.jet(t).col(0) - every.trajectory.jet(t).col(0)).norm());
+  }
+  EXPECT_LT(distance, 0.2);
+}
+
+TEST(FullCollocationSolve, HonoursReportClearanceAndAPreviousPlan) {
+  PlanningProblem problem = testing::paper_simulation_1();
+  PlannerOptions o = PlannerOptions::every_row();
+  const PlanResult flat = plan(problem, o);  // a flat plan to start from
+  ASSERT_EQ(flat.status, PlanStatus::kVerified) << flat.message;
+  problem.method = PlanningMethod::kFullCollocation;
+  o.report_clearance = false;
+  o.initial_trajectory = flat.trajectory.bspline();
+  std::vector<std::string> log;
+  o.log = [&log](const std::string& line) { log.push_back(line); };
+  const PlanResult r = plan(problem, o);
+  ASSERT_EQ(r.status, PlanStatus::kVerified) << r.message;
+  EXPECT_FALSE(std::isfinite(r.verification.min_obstacle_clearance));  // not computed
+  ASSERT_FALSE(log.empty());
+  EXPECT_EQ(log.front().rfind("previous plan solve 1:", 0), 0u) << log.front();
+  // another local optimum of the same problem than the straight-line start's (measured 40.78
+  // against 39.60: the flat plan's route)
+  const PlanResult cold = plan(problem, PlannerOptions::every_row());
+  ASSERT_EQ(cold.status, PlanStatus::kVerified) << cold.message;
+  EXPECT_NEAR(r.objective, cold.objective, 0.05 * cold.objective);
+  EXPECT_LE(r.objective, flat.objective);  // the richer space does at least as well from there
 }
 
 class VerifiedPlans : public ::testing::Test {
@@ -152,23 +230,23 @@ PlanResult* VerifiedPlans::rich_ = nullptr;
 TEST_F(VerifiedPlans, BothMethodsVerifyOnTheSameGrid) {
   ASSERT_EQ(full_->status, PlanStatus::kVerified) << full_->message;
   ASSERT_EQ(flat_->status, PlanStatus::kVerified) << flat_->message;
-  EXPECT_EQ(full_->method, "full_collocation");
+  EXPECT_EQ(full_->method, PlanningMethod::kFullCollocation);
   EXPECT_EQ(full_->num_variables, 325);
   EXPECT_EQ(full_->verification.grid_points, flat_->verification.grid_points);
   EXPECT_TRUE(full_->verification.passed);
   EXPECT_LE(full_->verification.worst.violation, testing::paper_simulation_1().verify.tolerance);
   EXPECT_GT(full_->verification.min_obstacle_clearance, 0.0);
-  ASSERT_TRUE(full_->has_trajectory && full_->sample);
+  ASSERT_TRUE(full_->has_trajectory());
   // Boundary conditions (12)-(13) hold exactly (fixed variables).
-  const FlatJet start = full_->sample(0.0), goal = full_->sample(5.0);
+  const FlatJet start = full_->trajectory.jet(0.0), goal = full_->trajectory.jet(5.0);
   EXPECT_LT(start.col(0).norm() + start.col(1).norm(), 1e-12);
   EXPECT_LT((goal.col(0) - Eigen::Vector3d(5.0, 11.0, 0.0)).norm() + goal.col(1).norm(), 1e-12);
 }
 
 TEST_F(VerifiedPlans, SameHomotopyClassAsTheFlatPlan) {
-  ASSERT_TRUE(full_->sample && flat_->sample);
+  ASSERT_TRUE(full_->has_trajectory() && flat_->has_trajectory());
   for (const Superellipsoid& ob : testing::paper_obstacles()) {
-    EXPECT_EQ(testing::winding_number(full_->sample, flat_->sample, 0.0, 5.0, ob.center.head<2>()),
+    EXPECT_EQ(testing::winding_number(testing::sampler(full_->trajectory), testing::sampler(flat_->trajectory), 0.0, 5.0, ob.center.head<2>()),
               0)
         << ob.name;
   }
@@ -176,20 +254,20 @@ TEST_F(VerifiedPlans, SameHomotopyClassAsTheFlatPlan) {
   double z_max = 0.0, distance = 0.0;
   for (int i = 0; i <= 500; ++i) {
     const double t = 5.0 * i / 500;
-    z_max = std::max({z_max, std::abs(full_->sample(t)(2, 0)), std::abs(flat_->sample(t)(2, 0))});
-    distance = std::max(distance, (full_->sample(t).col(0) - flat_->sample(t).col(0)).norm());
+    z_max = std::max({z_max, std::abs(full_->trajectory.jet(t)(2, 0)), std::abs(flat_->trajectory.jet(t)(2, 0))});
+    distance = std::max(distance, (full_->trajectory.jet(t).col(0) - flat_->trajectory.jet(t).col(0)).norm());
   }
   EXPECT_LT(z_max, 1e-2);
   EXPECT_LT(distance, 0.2);  // measured 0.066 m: the same route
 }
 
 TEST_F(VerifiedPlans, CostIsComparableWithTheFlatPlans) {
-  ASSERT_TRUE(full_->sample && flat_->sample && rich_->sample);
+  ASSERT_TRUE(full_->has_trajectory() && flat_->has_trajectory() && rich_->has_trajectory());
   ASSERT_EQ(rich_->status, PlanStatus::kVerified) << rich_->message;
   // One functional, one quadrature for every trajectory (comparison_helpers.hpp).
-  const double j_full = testing::derivative_cost(full_->sample, 0.0, 5.0);
-  const double j_flat = testing::derivative_cost(flat_->sample, 0.0, 5.0);
-  const double j_rich = testing::derivative_cost(rich_->sample, 0.0, 5.0);
+  const double j_full = testing::derivative_cost(testing::sampler(full_->trajectory), 0.0, 5.0);
+  const double j_flat = testing::derivative_cost(testing::sampler(flat_->trajectory), 0.0, 5.0);
+  const double j_rich = testing::derivative_cost(testing::sampler(rich_->trajectory), 0.0, 5.0);
   // The baseline's own objective (Clenshaw-Curtis on the nodes) is close to the exact integral.
   EXPECT_NEAR(full_->objective, j_full, 0.01 * j_full);
   // The flat planner's objective is the exact quadratic form.

@@ -505,9 +505,8 @@ TEST(PlanSummary, ReloadsTheSplineBitForBit) {
   }
   flatquad::PlanResult r;
   r.status = flatquad::PlanStatus::kVerified;
-  r.method = "flat";
-  r.has_trajectory = true;
-  r.trajectory = flatquad::FlatTrajectory(kv, cp, 0.25, 7.125);
+  r.method = flatquad::PlanningMethod::kFlat;
+  r.trajectory = flatquad::PlannedTrajectory(flatquad::FlatTrajectory(kv, cp, 0.25, 7.125));
   r.horizon = 6.875;
   r.verification.min_obstacle_clearance = std::numeric_limits<double>::infinity();
   cli::Scenario s;

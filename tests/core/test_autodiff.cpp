@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "flatquad/autodiff/dual2.hpp"
+#include "flatquad/detail/autodiff/dual2.hpp"
 
 namespace {
 

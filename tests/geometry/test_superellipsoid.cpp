@@ -8,8 +8,8 @@
 
 #include <gtest/gtest.h>
 
-#include "flatquad/autodiff/dual1.hpp"
-#include "flatquad/autodiff/dual2.hpp"
+#include "flatquad/detail/autodiff/dual1.hpp"
+#include "flatquad/detail/autodiff/dual2.hpp"
 #include "flatquad/geometry/distance.hpp"
 #include "flatquad/geometry/power.hpp"
 #include "flatquad/geometry/superellipsoid.hpp"

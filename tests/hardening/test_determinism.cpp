@@ -113,10 +113,10 @@ void expect_same_plan(const flatquad::PlanResult& a, const flatquad::PlanResult&
   EXPECT_EQ(a.total_iterations, b.total_iterations);
   EXPECT_EQ(a.solves, b.solves);
   EXPECT_EQ(a.collocation_times, b.collocation_times);
-  ASSERT_EQ(a.has_trajectory, b.has_trajectory);
-  ASSERT_TRUE(a.has_trajectory);
+  ASSERT_EQ(a.has_trajectory(), b.has_trajectory());
+  ASSERT_TRUE(a.has_trajectory());
   for (int axis = 0; axis < 3; ++axis) {
-    EXPECT_TRUE(a.trajectory.control_points(axis) == b.trajectory.control_points(axis))
+    EXPECT_TRUE(a.trajectory.bspline().control_points(axis) == b.trajectory.bspline().control_points(axis))
         << "axis " << axis;
   }
 }
@@ -185,7 +185,7 @@ TEST(Reentrancy, TwoSimulationsInThreadsGiveTheResultsTheyGiveAlone) {
     std::vector<flatquad::SimulationResult> alone;
     for (const auto kind : kinds) {
       alone.push_back(
-          cli::run_tracking(*track, kind, s.problem.vehicle, planned.trajectory));
+          cli::run_tracking(*track, kind, s.problem.vehicle, planned.trajectory.bspline()));
       ASSERT_TRUE(alone.back().ok()) << alone.back().message;
     }
     for (const bool same : {false, true}) {
@@ -193,7 +193,7 @@ TEST(Reentrancy, TwoSimulationsInThreadsGiveTheResultsTheyGiveAlone) {
       concurrently(2, [&](int i) {
         const auto kind = kinds[same ? 1 : static_cast<std::size_t>(i)];
         together[static_cast<std::size_t>(i)] =
-            cli::run_tracking(*track, kind, s.problem.vehicle, planned.trajectory);
+            cli::run_tracking(*track, kind, s.problem.vehicle, planned.trajectory.bspline());
       });
       for (std::size_t i = 0; i < 2; ++i) expect_same_run(together[i], alone[same ? 1 : i]);
     }
@@ -207,7 +207,7 @@ TEST(Reentrancy, APlannerAndASimulationSideBySide) {
   ASSERT_EQ(planned.status, flatquad::PlanStatus::kVerified);
   const flatquad::PlanResult plan_alone = cli::run_planner(sim1.problem, sim1.planner);
   const flatquad::SimulationResult run_alone = cli::run_tracking(
-      s.track, flatquad::ControllerKind::kRobustFeedback, s.problem.vehicle, planned.trajectory);
+      s.track, flatquad::ControllerKind::kRobustFeedback, s.problem.vehicle, planned.trajectory.bspline());
   flatquad::PlanResult plan_together;
   flatquad::SimulationResult run_together;
   concurrently(1, [&](int i) {
@@ -215,7 +215,7 @@ TEST(Reentrancy, APlannerAndASimulationSideBySide) {
       plan_together = cli::run_planner(sim1.problem, sim1.planner);
     } else {
       run_together = cli::run_tracking(s.track, flatquad::ControllerKind::kRobustFeedback,
-                                       s.problem.vehicle, planned.trajectory);
+                                       s.problem.vehicle, planned.trajectory.bspline());
     }
   });
   expect_same_plan(plan_together, plan_alone);

@@ -1,4 +1,4 @@
-// The dense KKT solver (solvers/ipopt_dense_kkt.hpp), first through the MA27 contract alone, the
+// The dense KKT solver (solvers/detail/ipopt_dense_kkt.hpp), first through the MA27 contract alone, the
 // way Ipopt 3.11 drives it, against an independent dense solve (Eigen's FullPivLU) and an
 // independent inertia (Eigen's SelfAdjointEigenSolver); then inside Ipopt, against MUMPS.
 #include <algorithm>
@@ -13,7 +13,7 @@
 
 #include "allocation_counter.hpp"
 #include "flatquad/planning/planner.hpp"
-#include "flatquad/solvers/ipopt_dense_kkt.hpp"
+#include "flatquad/solvers/detail/ipopt_dense_kkt.hpp"
 #include "flatquad/solvers/ipopt_solver.hpp"
 #include "paper_scenarios.hpp"
 
@@ -429,7 +429,7 @@ TEST(DenseKktInIpopt, PlansThePaperScenarioAsMumpsDoes) {
   EXPECT_NEAR(dense.objective, mumps.objective, 1e-7 * std::abs(mumps.objective));
   EXPECT_EQ(dense.total_iterations, mumps.total_iterations);
   for (int a = 0; a < 3; ++a) {
-    EXPECT_LT((dense.trajectory.control_points(a) - mumps.trajectory.control_points(a))
+    EXPECT_LT((dense.trajectory.bspline().control_points(a) - mumps.trajectory.bspline().control_points(a))
                   .lpNorm<Eigen::Infinity>(),
               1e-6);
   }

@@ -65,14 +65,14 @@ TEST(PaperSimulation1, SolvesVerifiesAndMeetsTheBoundaryStates) {
   const PlanningProblem p = fqt::paper_simulation_1();
   const PlanResult r = plan(p);
   ASSERT_EQ(r.status, PlanStatus::kVerified) << r.message;
-  ASSERT_TRUE(r.has_trajectory);
+  ASSERT_TRUE(r.has_trajectory());
   EXPECT_EQ(r.solve.status, nlp::SolveStatus::kSuccess);
   EXPECT_NE(r.solve.message.find("Solve_Succeeded"), std::string::npos);
-  EXPECT_EQ(r.method, "flat");
+  EXPECT_EQ(r.method, PlanningMethod::kFlat);
   EXPECT_DOUBLE_EQ(r.horizon, 5.0);
   EXPECT_TRUE(r.verification.passed);
   EXPECT_EQ(r.verification.grid_points, 24 * 100 + 1);
-  expect_boundary_states(p, r.trajectory, 1e-8);
+  expect_boundary_states(p, r.trajectory.bspline(), 1e-8);
   // the same dense grid evaluated independently (B-spline jets, level_set<kStdPow>): every
   // constraint of Simulation 1 within the tolerance at each of its points
   const Eigen::VectorXd cgl = chebyshev_gauss_lobatto_points(25);
@@ -83,7 +83,7 @@ TEST(PaperSimulation1, SolvesVerifiesAndMeetsTheBoundaryStates) {
   grid.push_back(1.0);
   ASSERT_EQ(static_cast<int>(grid.size()), r.verification.grid_points);
   for (double tau : grid) {
-    const FlatJet J = r.trajectory.jet<4>(2.5 * (tau + 1.0));
+    const FlatJet J = r.trajectory.bspline().jet<4>(2.5 * (tau + 1.0));
     for (const Superellipsoid& ob : p.obstacles) {
       const ConstraintSurface s = constraint_surface(ob, p.safety_margin);
       EXPECT_GT(level_set<PowerMethod::kStdPow>(s, J(0, 0), J(1, 0), J(2, 0)), -1e-6) << ob.name << " " << tau;
@@ -95,11 +95,11 @@ TEST(PaperSimulation1, SolvesVerifiesAndMeetsTheBoundaryStates) {
     }
   }
   // independent of verification.hpp: 20000 samples of the B-spline itself
-  expect_feasible_everywhere(p, r.trajectory, 20000, 1e-6);
+  expect_feasible_everywhere(p, r.trajectory.bspline(), 20000, 1e-6);
   // the reported clearance is the smallest distance to a nominal surface along the path
   double clearance = kUnbounded;
   for (int k = 0; k <= 500; ++k) {
-    const Eigen::Vector3d q = r.trajectory.jet<0>(5.0 * k / 500).col(0);
+    const Eigen::Vector3d q = r.trajectory.bspline().jet<0>(5.0 * k / 500).col(0);
     for (const Superellipsoid& ob : p.obstacles) {
       clearance = std::min(clearance, signed_distance(nominal_surface(ob), q));
     }
@@ -107,9 +107,9 @@ TEST(PaperSimulation1, SolvesVerifiesAndMeetsTheBoundaryStates) {
   EXPECT_GT(r.verification.min_obstacle_clearance, 0.0);
   EXPECT_LE(r.verification.min_obstacle_clearance, clearance + 1e-9);
   EXPECT_NEAR(r.verification.min_obstacle_clearance, clearance, 2e-3);
-  // the sampler reproduces the trajectory
-  ASSERT_TRUE(static_cast<bool>(r.sample));
-  EXPECT_LT((r.sample(2.5) - r.trajectory.jet<4>(2.5)).cwiseAbs().maxCoeff(), 1e-12);
+  // the one trajectory interface gives the B-spline's jets
+  ASSERT_TRUE(r.trajectory.is_bspline());
+  EXPECT_TRUE(r.trajectory.jet(2.5) == r.trajectory.bspline().jet<4>(2.5));
   EXPECT_GE(r.collocation_times.size(), 25u);
   EXPECT_GT(r.solves, 1);  // the 25 points alone are not enough: at least one refinement
 }
@@ -124,15 +124,15 @@ TEST(PaperSimulation1, LiteralFormulationViolatesTheObstaclesBetweenNodes) {
   const PlanResult r = plan(p, paper_literal_options());
   ASSERT_EQ(r.solve.status, nlp::SolveStatus::kSuccess) << r.message;
   EXPECT_EQ(r.status, PlanStatus::kUnverified);
-  EXPECT_TRUE(r.has_trajectory);  // warn: written, flagged
+  EXPECT_TRUE(r.has_trajectory());  // warn: written, flagged
   EXPECT_NE(r.message.find("UNVERIFIED"), std::string::npos) << r.message;
-  expect_boundary_states(p, r.trajectory, 1e-8);
+  expect_boundary_states(p, r.trajectory.bspline(), 1e-8);
   // at the nodes every obstacle constraint holds (to the solver's tolerance)
   const Eigen::VectorXd tau = chebyshev_gauss_lobatto_points(25);
   for (const Superellipsoid& ob : p.obstacles) {
     const ConstraintSurface s = constraint_surface(ob, p.safety_margin);
     for (int k = 0; k < tau.size(); ++k) {
-      const Eigen::Vector3d q = r.trajectory.jet<0>(2.5 * (tau[k] + 1.0)).col(0);
+      const Eigen::Vector3d q = r.trajectory.bspline().jet<0>(2.5 * (tau[k] + 1.0)).col(0);
       EXPECT_GT(level_set<PowerMethod::kStdPow>(s, q[0], q[1], q[2]), -1e-7) << ob.name << " node " << k;
     }
   }
@@ -144,7 +144,7 @@ TEST(PaperSimulation1, LiteralFormulationViolatesTheObstaclesBetweenNodes) {
   EXPECT_GT(r.verification.worst.time, 0.0);
   EXPECT_LT(r.verification.worst.time, 5.0);
   double depth = 0.0;
-  const double sampled = fqt::worst_obstacle_violation(p, r.trajectory, 20000, &depth);
+  const double sampled = fqt::worst_obstacle_violation(p, r.trajectory.bspline(), 20000, &depth);
   EXPECT_NEAR(sampled, r.verification.worst.violation, 0.05 * r.verification.worst.violation);
   EXPECT_NEAR(depth, r.verification.worst.depth, 0.05 * r.verification.worst.depth);
   // cylinder 1 is cut as well
@@ -161,8 +161,8 @@ TEST(PaperSimulation1, FailOnViolationReturnsNoValidLookingTrajectory) {
   p.verify.on_violation = OnViolation::kFail;
   const PlanResult r = plan(p, paper_literal_options());
   EXPECT_EQ(r.status, PlanStatus::kVerificationFailed);
-  EXPECT_FALSE(r.has_trajectory);
-  EXPECT_FALSE(static_cast<bool>(r.sample));
+  EXPECT_FALSE(r.has_trajectory());
+  EXPECT_FALSE(static_cast<bool>(r.trajectory));
   EXPECT_NE(r.message.find("obstacle block 1 (105)"), std::string::npos) << r.message;
 }
 
@@ -189,7 +189,7 @@ TEST(PaperSimulation1, EquivalentFormulationsReachTheSameOptimum) {
     double worst = 0.0;
     for (int k = 0; k <= 500; ++k) {
       const double t = 5.0 * k / 500;
-      worst = std::max(worst, (r.trajectory.jet<0>(t) - reference.trajectory.jet<0>(t)).norm());
+      worst = std::max(worst, (r.trajectory.bspline().jet<0>(t) - reference.trajectory.bspline().jet<0>(t)).norm());
     }
     EXPECT_LT(worst, 1e-4) << variant;
   }
@@ -200,9 +200,9 @@ TEST(PaperSimulation1, MultiIntervalSplinesSolveIt) {
   p.spline = SplineSpec{4, 8, 5};  // Nc = 17 per axis
   const PlanResult r = plan(p);
   ASSERT_EQ(r.status, PlanStatus::kVerified) << r.message;
-  expect_boundary_states(p, r.trajectory, 1e-8);
-  expect_feasible_everywhere(p, r.trajectory, 20000, 1e-6);
-  EXPECT_EQ(r.trajectory.knots().intervals(), 4);
+  expect_boundary_states(p, r.trajectory.bspline(), 1e-8);
+  expect_feasible_everywhere(p, r.trajectory.bspline(), 20000, 1e-6);
+  EXPECT_EQ(r.trajectory.bspline().knots().intervals(), 4);
 }
 
 TEST(PaperSimulation1, MultiStartKeepsTheBestVerifiedPlan) {
@@ -221,7 +221,7 @@ TEST(PaperSimulation1, WarmStartFromAPreviousPlanReachesItAgainFaster) {
   const PlanResult first = plan(p);
   ASSERT_EQ(first.status, PlanStatus::kVerified) << first.message;
   PlannerOptions o;
-  o.initial_trajectory = first.trajectory;
+  o.initial_trajectory = first.trajectory.bspline();
   const PlanResult again = plan(p, o);
   ASSERT_EQ(again.status, PlanStatus::kVerified) << again.message;
   EXPECT_LT(again.total_iterations, first.total_iterations);
@@ -238,8 +238,8 @@ TEST(PlannerFailures, IterationLimitIsASolverFailureInIpoptsWords) {
   p.solver.max_iterations = 2;
   const PlanResult r = plan(p);
   EXPECT_EQ(r.status, PlanStatus::kSolverFailed);
-  EXPECT_FALSE(r.has_trajectory);
-  EXPECT_FALSE(static_cast<bool>(r.sample));
+  EXPECT_FALSE(r.has_trajectory());
+  EXPECT_FALSE(static_cast<bool>(r.trajectory));
   EXPECT_EQ(r.solve.status, nlp::SolveStatus::kMaxIterations);
   EXPECT_NE(r.message.find("Maximum_Iterations_Exceeded"), std::string::npos) << r.message;
 }
@@ -256,8 +256,8 @@ TEST(PlannerFailures, GoalSealedOffByAWallIsInfeasible) {
   const PlanResult r = plan(p);
   EXPECT_TRUE(r.status == PlanStatus::kSolverFailed || r.status == PlanStatus::kVerificationFailed)
       << to_string(r.status) << ": " << r.message;
-  EXPECT_FALSE(r.has_trajectory);
-  EXPECT_FALSE(static_cast<bool>(r.sample));
+  EXPECT_FALSE(r.has_trajectory());
+  EXPECT_FALSE(static_cast<bool>(r.trajectory));
   if (r.status == PlanStatus::kSolverFailed) {
     EXPECT_NE(r.message.find("Ipopt"), std::string::npos) << r.message;
   }
@@ -270,7 +270,7 @@ TEST(PlannerFailures, InvalidProblemsAreReportedNotThrown) {
   EXPECT_EQ(r.status, PlanStatus::kInvalidProblem);
   EXPECT_NE(r.message.find("goal position: inside obstacle block 1 (105)"), std::string::npos)
       << r.message;
-  EXPECT_FALSE(r.has_trajectory);
+  EXPECT_FALSE(r.has_trajectory());
 
   p = fqt::paper_simulation_1();
   p.spline.order = 4;

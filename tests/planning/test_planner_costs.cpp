@@ -62,7 +62,7 @@ TEST(ConvexCase, MinimumJerkAlongOneAxisIsTheQuintic) {
     p.start.pitch_rate = p.goal.pitch_rate = 60.0 * delta / (g * T * T * T);
     const PlanResult r = plan(p);
     ASSERT_EQ(r.status, PlanStatus::kVerified) << r.message;
-    EXPECT_LT(max_deviation(r.trajectory, p, quintic), 1e-8 * delta) << spline.intervals;
+    EXPECT_LT(max_deviation(r.trajectory.bspline(), p, quintic), 1e-8 * delta) << spline.intervals;
     EXPECT_NEAR(r.objective, 720.0 * delta * delta / std::pow(T, 5), 1e-8 * r.objective);
   }
 }
@@ -77,7 +77,7 @@ TEST(ConvexCase, MinimumSnapRestToRestIsTheSeptic) {
     p.cost = CostSpec{CostKind::kMinDerivative, 4, {4, 1, 1}, 24};
     const PlanResult r = plan(p);
     ASSERT_EQ(r.status, PlanStatus::kVerified) << r.message;
-    EXPECT_LT(max_deviation(r.trajectory, p, septic), 1e-8 * std::abs(delta));
+    EXPECT_LT(max_deviation(r.trajectory.bspline(), p, septic), 1e-8 * std::abs(delta));
     // int_0^1 (p'''')^2 ds by a 2000-point Simpson rule of the closed form p''''
     double integral = 0.0;
     for (int k = 0; k <= 2000; ++k) {
@@ -105,8 +105,8 @@ TEST(MinimumTime, SolvesAndRespectsTheVehicleLimitsEverywhere) {
   // the limits on 5000 samples, through the exact flatness map
   const FlatnessMap map(p.vehicle);
   for (int k = 0; k <= 5000; ++k) {
-    const double t = r.trajectory.t0() + r.trajectory.duration() * k / 5000.0;
-    const FlatStateInput s = map(r.trajectory.jet<4>(t));
+    const double t = r.trajectory.bspline().t0() + r.trajectory.bspline().duration() * k / 5000.0;
+    const FlatStateInput s = map(r.trajectory.bspline().jet<4>(t));
     ASSERT_EQ(s.status, FlatnessStatus::kOk);
     EXPECT_LE(s.input[0], 10.0 + 1e-4) << t;
     EXPECT_LE(std::abs(s.input[1]), 0.1 + 1e-5) << t;
@@ -114,7 +114,7 @@ TEST(MinimumTime, SolvesAndRespectsTheVehicleLimitsEverywhere) {
     EXPECT_LE(std::abs(s.state[state_index::kThetaDot]), 3.0 + 1e-4) << t;
     EXPECT_LE(std::abs(s.state[state_index::kPhiDot]), 3.0 + 1e-4) << t;
   }
-  const FlatStateInput end = map(r.trajectory.jet<4>(r.trajectory.tf()));
+  const FlatStateInput end = map(r.trajectory.bspline().jet<4>(r.trajectory.bspline().tf()));
   EXPECT_LT((end.state.head<6>() - (State() << 5, 0, 11, 0, 0, 0, 0, 0, 0, 0).finished().head<6>())
                 .cwiseAbs()
                 .maxCoeff(),
@@ -130,12 +130,12 @@ TEST(MinimumEffort, SolvesAndIsTheIntegralOfTheExactInputs) {
   const int M = 20000;
   double integral = 0.0;
   for (int k = 0; k <= M; ++k) {
-    const double t = r.trajectory.t0() + r.trajectory.duration() * k / M;
-    const Input u = map(r.trajectory.jet<4>(t)).input;
+    const double t = r.trajectory.bspline().t0() + r.trajectory.bspline().duration() * k / M;
+    const Input u = map(r.trajectory.bspline().jet<4>(t)).input;
     const double L = 4.0 * u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
     integral += ((k == 0 || k == M) ? 1.0 : (k % 2 ? 4.0 : 2.0)) * L;
   }
-  integral *= r.trajectory.duration() / (3.0 * M);
+  integral *= r.trajectory.bspline().duration() / (3.0 * M);
   EXPECT_NEAR(r.objective, integral, 1e-8 * integral);
 
   // Doubling the Gauss-Legendre points per knot interval does not move the optimum. (Same rows
@@ -155,7 +155,7 @@ TEST(MinimumEffort, SolvesAndIsTheIntegralOfTheExactInputs) {
   double worst = 0.0;
   for (int k = 0; k <= 500; ++k) {
     const double t = 5.0 * k / 500.0;
-    worst = std::max(worst, (fine.trajectory.jet<0>(t) - coarse.trajectory.jet<0>(t)).norm());
+    worst = std::max(worst, (fine.trajectory.bspline().jet<0>(t) - coarse.trajectory.bspline().jet<0>(t)).norm());
   }
   EXPECT_LT(worst, 1e-6);
 }

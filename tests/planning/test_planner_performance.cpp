@@ -8,13 +8,13 @@
 
 #include <gtest/gtest.h>
 
-#include "flatquad/autodiff/dual1.hpp"
-#include "flatquad/autodiff/dual2.hpp"
-#include "flatquad/planning/flat_planning_nlp.hpp"
+#include "flatquad/detail/autodiff/dual1.hpp"
+#include "flatquad/detail/autodiff/dual2.hpp"
+#include "flatquad/planning/flat/flat_planning_nlp.hpp"
 #include "flatquad/planning/initial_guess.hpp"
 #include "flatquad/planning/planner.hpp"
 #include "flatquad/planning/verification.hpp"
-#include "flatquad/planning/point_functions.hpp"
+#include "flatquad/planning/detail/point_functions.hpp"
 #include "flatquad/solvers/blas_threads.hpp"
 #include "paper_scenarios.hpp"
 #include "planning_test_helpers.hpp"
@@ -136,8 +136,8 @@ TEST(DenseCheck, ObstacleEvaluatorEqualsThePointFunctionBitForBit) {
 // Per-axis jet orders give bit for bit the entries of the full jet.
 TEST(DenseCheck, PerAxisJetOrdersMatchTheFullJet) {
   const PlanResult r = plan(fqt::paper_simulation_1());
-  ASSERT_TRUE(r.has_trajectory) << r.message;
-  const PiecewisePolynomialJet poly(r.trajectory);
+  ASSERT_TRUE(r.has_trajectory()) << r.message;
+  const PiecewisePolynomialJet poly(r.trajectory.bspline());
   for (int k = 0; k <= 200; ++k) {
     const double tau = -1.0 + 2.0 * k / 200.0;
     const FlatJet full = poly.jet_at_tau(tau, 4);
@@ -236,7 +236,7 @@ TEST(Replanning, PreviousRowsMakeTheFirstSolveVerified) {
     ASSERT_EQ(cold.status, PlanStatus::kVerified) << solver << ": " << cold.message;
     ASSERT_GT(cold.solves, 1) << solver << ": the cold plan needs refinement (else the test is moot)";
     PlannerOptions o;
-    o.initial_trajectory = cold.trajectory;
+    o.initial_trajectory = cold.trajectory.bspline();
     o.initial_rows = cold.row_sites;
     const PlanResult warm = plan(p, o);
     ASSERT_EQ(warm.status, PlanStatus::kVerified) << solver << ": " << warm.message;
@@ -247,7 +247,7 @@ TEST(Replanning, PreviousRowsMakeTheFirstSolveVerified) {
     const double tolerance = solver == "nlopt" ? 1e-6 : 2e-3;
     EXPECT_NEAR(warm.objective, cold.objective, tolerance * cold.objective) << solver;
     double depth = 0.0;
-    EXPECT_LT(fqt::worst_obstacle_violation(p, warm.trajectory, 20000, &depth), 1e-3) << solver;
+    EXPECT_LT(fqt::worst_obstacle_violation(p, warm.trajectory.bspline(), 20000, &depth), 1e-3) << solver;
     EXPECT_LT(depth, 1e-4) << solver;
   }
 }
@@ -259,7 +259,7 @@ TEST(Replanning, RowsThatDoNotFitAreIgnored) {
   const PlanResult cold = plan(p);
   ASSERT_EQ(cold.status, PlanStatus::kVerified) << cold.message;
   PlannerOptions o;
-  o.initial_trajectory = cold.trajectory;
+  o.initial_trajectory = cold.trajectory.bspline();
   o.initial_rows = {{-1, 1.0}, {1000, 1.0}, {0, -3.0}, {0, 99.0}, {0, std::nan("")}};
   const PlanResult warm = plan(p, o);
   ASSERT_EQ(warm.status, PlanStatus::kVerified) << warm.message;

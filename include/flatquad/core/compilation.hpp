@@ -4,9 +4,9 @@
 // dependencies, done. Code that calls the planner from many translation units (a test suite, a
 // large autopilot) can instead compile the planner once, fmt-style:
 //
-//   FLATQUAD_SEPARATE_COMPILATION defined   plan() and plan_full_collocation() are only
-//                                           declared by their headers;
-//   ... and FLATQUAD_COMPILING_LIBRARY      the one translation unit that defines them
+//   FLATQUAD_SEPARATE_COMPILATION defined   plan() is only declared by its header
+//                                           (planning/planner.hpp);
+//   ... and FLATQUAD_COMPILING_LIBRARY      the one translation unit that defines it
 //                                           (src/compiled/*.cpp, CMake target flatquad_compiled,
 //                                           which sets FLATQUAD_SEPARATE_COMPILATION for all its
 //                                           users so that every TU agrees).

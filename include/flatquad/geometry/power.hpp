@@ -11,8 +11,8 @@
 
 #include <cmath>
 
-#include "flatquad/autodiff/dual1.hpp"
-#include "flatquad/autodiff/dual2.hpp"
+#include "flatquad/detail/autodiff/dual1.hpp"
+#include "flatquad/detail/autodiff/dual2.hpp"
 
 namespace flatquad {
 

@@ -111,7 +111,7 @@ struct SolverOptions {
   bool derivative_test = false;        ///< run Ipopt's second-order derivative checker
   std::string ipopt_mu_strategy = "adaptive";
   std::string ipopt_mu_oracle = "quality-function";  ///< adaptive mu: "quality-function" | "probing" | "loqo"
-  /// "auto" (dense for small KKT systems, else MUMPS) | "dense" (solvers/ipopt_dense_kkt.hpp) |
+  /// "auto" (dense for small KKT systems, else MUMPS) | "dense" (solvers/detail/ipopt_dense_kkt.hpp) |
   /// "mumps" | an HSL solver ("ma27", "ma57", ... when Ipopt can load one)
   std::string ipopt_linear_solver = "auto";
 };

@@ -6,13 +6,19 @@
 // verification evaluates the same families on the dense grid. Both read them from here.
 #pragma once
 
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "flatquad/core/error.hpp"
+#include "flatquad/planning/detail/point_functions.hpp"
 #include "flatquad/planning/planning_problem.hpp"
-#include "flatquad/planning/point_functions.hpp"
+#include "flatquad/spline/bspline.hpp"
+#include "flatquad/spline/knot_vector.hpp"
 
 namespace flatquad {
 
@@ -200,6 +206,38 @@ inline std::vector<BoundaryCondition> boundary_conditions(const PlanningProblem&
       boundary_conditions(p.goal, 1.0, p.vehicle.gravity, "goal");
   out.insert(out.end(), goal.begin(), goal.end());
   return out;
+}
+
+/// Boundary conditions as linear equations C alpha = d in the control points
+/// alpha = [alpha_x, alpha_y, alpha_z] of `knots` on horizon `duration` (the k-th time
+/// derivative is c^k d^k/dtau^k, c = 2 / duration, (34)).
+struct BoundaryEquations {
+  Eigen::MatrixXd C;
+  Eigen::VectorXd d;
+};
+
+inline BoundaryEquations boundary_equations(const std::vector<BoundaryCondition>& bcs,
+                                            const KnotVector& knots, double duration) {
+  const int nc = knots.num_control_points(), r = knots.order();
+  const int m = static_cast<int>(bcs.size());
+  BoundaryEquations eq{Eigen::MatrixXd::Zero(m, 3 * nc), Eigen::VectorXd(m)};
+  const double c = 2.0 / duration;
+  std::array<double, 5 * kMaxSplineOrder> b{};
+  for (int i = 0; i < m; ++i) {
+    const BoundaryCondition& bc = bcs[static_cast<std::size_t>(i)];
+    const int first = basis_derivatives(knots, bc.tau, 4, b.data());
+    for (int t = 0; t < bc.function.linear_terms; ++t) {
+      const JetEntry& e = bc.function.linear_entries[static_cast<std::size_t>(t)];
+      const double coefficient =
+          bc.function.linear_coefficients[static_cast<std::size_t>(t)] * std::pow(c, e.order);
+      for (int j = 0; j < r; ++j) {
+        eq.C(i, e.axis * nc + first + j) +=
+            coefficient * b[static_cast<std::size_t>(e.order * r + j)];
+      }
+    }
+    eq.d[i] = bc.value;
+  }
+  return eq;
 }
 
 }  // namespace flatquad

@@ -86,22 +86,9 @@ inline std::array<Eigen::VectorXd, 3> fit_control_points(const PlanningProblem& 
       }
     }
   }
-  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(m, n);
-  Eigen::VectorXd d(m);
-  const double c = 2.0 / duration;
-  for (int i = 0; i < m; ++i) {
-    const BoundaryCondition& bc = bcs[static_cast<std::size_t>(i)];
-    const int first = basis_derivatives(knots, bc.tau, 4, b.data());
-    for (int t = 0; t < bc.function.linear_terms; ++t) {
-      const JetEntry& e = bc.function.linear_entries[static_cast<std::size_t>(t)];
-      const double coefficient =
-          bc.function.linear_coefficients[static_cast<std::size_t>(t)] * std::pow(c, e.order);
-      for (int j = 0; j < r; ++j) {
-        C(i, e.axis * nc + first + j) += coefficient * b[static_cast<std::size_t>(e.order * r + j)];
-      }
-    }
-    d[i] = bc.value;
-  }
+  const BoundaryEquations eq = boundary_equations(bcs, knots, duration);
+  const Eigen::MatrixXd& C = eq.C;
+  const Eigen::VectorXd& d = eq.d;
   Eigen::MatrixXd K = Eigen::MatrixXd::Zero(n + m, n + m);
   K.topLeftCorner(n, n) = AtA;
   K.topRightCorner(n, m) = C.transpose();

@@ -1,16 +1,14 @@
 // PlanResult: what the planner returns, whatever the method and backend.
 #pragma once
 
-#include <functional>
+#include <cstdio>
 #include <limits>
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
-
-#include "flatquad/flatness/flat_jet.hpp"
 #include "flatquad/nlp/problem.hpp"
-#include "flatquad/trajectory/flat_trajectory.hpp"
+#include "flatquad/planning/planned_trajectory.hpp"
+#include "flatquad/planning/planning_problem.hpp"
 
 namespace flatquad {
 
@@ -24,6 +22,20 @@ struct ConstraintViolation {
   /// For obstacles: how deep the path cuts into the constraint surface [m] (0 if it does not).
   double depth = 0.0;
 };
+
+/// One line for a violation, as plan messages write it: "obstacle 1 violated by 0.0123
+/// (0.004 m deep) at t = 1.234 s" (the depth only when the path cuts in).
+inline std::string describe(const ConstraintViolation& v) {
+  char buffer[256];
+  if (v.depth > 0.0) {
+    std::snprintf(buffer, sizeof buffer, "%s violated by %.3g (%.3f m deep) at t = %.3f s",
+                  v.constraint.c_str(), v.violation, v.depth, v.time);
+  } else {
+    std::snprintf(buffer, sizeof buffer, "%s violated by %.3g at t = %.3f s", v.constraint.c_str(),
+                  v.violation, v.time);
+  }
+  return buffer;
+}
 
 struct VerificationReport {
   bool passed = false;
@@ -67,7 +79,7 @@ struct PlanRowSite {
 struct PlanResult {
   PlanStatus status = PlanStatus::kInvalidProblem;
   std::string message;        ///< one line a user can act on
-  std::string method;         ///< "flat" | "full_collocation"
+  PlanningMethod method = PlanningMethod::kFlat;  ///< to_string(): "flat" | "full_collocation"
   nlp::SolveResult solve;     ///< the last NLP solve (status, solver words, iterations, ...)
   int solves = 0;             ///< 1 + refinement re-solves (+ multi-starts)
   int total_iterations = 0;
@@ -78,16 +90,17 @@ struct PlanResult {
   int num_variables = 0;
   int num_constraints = 0;
   std::vector<double> collocation_times;  ///< final collocation points [s]
-  std::vector<PlanRowSite> row_sites;     ///< method "flat": the final NLP's inequality rows
+  std::vector<PlanRowSite> row_sites;     ///< method kFlat: the final NLP's inequality rows
   VerificationReport verification;
 
-  /// The optimized flat outputs (method "flat"). Valid when has_trajectory.
-  FlatTrajectory trajectory;
-  bool has_trajectory = false;
+  /// The plan: set when status is kVerified or kUnverified (on_violation: warn), empty
+  /// otherwise. trajectory.jet(t) for every method; trajectory.bspline() for kFlat.
+  PlannedTrajectory trajectory;
+  /// When the plan failed after a solve (solver failure, failed verification): the solver's
+  /// last iterate, for diagnosis only, NOT a plan. Empty otherwise.
+  PlannedTrajectory last_iterate;
 
-  /// Dense evaluation for output, valid for every method when has_trajectory: the jet of the
-  /// flat outputs at t (column k = k-th derivative).
-  std::function<FlatJet(double)> sample;
+  bool has_trajectory() const { return !trajectory.empty(); }
 };
 
 }  // namespace flatquad

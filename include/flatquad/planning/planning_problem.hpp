@@ -100,6 +100,11 @@ enum class PlanningMethod {
   kFullCollocation,   ///< 10 states + 3 inputs per node, Chebyshev pseudospectral defects
 };
 
+/// "flat" | "full_collocation", as scenario files and plan summaries spell them.
+inline const char* to_string(PlanningMethod m) {
+  return m == PlanningMethod::kFlat ? "flat" : "full_collocation";
+}
+
 enum class InitialGuessKind {
   kStraightLine,  ///< straight line start -> goal with a rest-to-rest minimum-jerk profile
   kWaypoints,     ///< a polyline through user waypoints, fitted by least squares

@@ -4,7 +4,8 @@
 // dense grid (points_per_interval points in every interval between consecutive collocation
 // points, both ends of the horizon included) and reports, per family and overall, the worst
 // violation with its time, and for obstacles the depth in metres into the constraint surface;
-// plus the smallest Euclidean clearance from the path to any nominal obstacle surface.
+// plus the smallest Euclidean clearance from the path to any nominal obstacle surface
+// (planning/clearance.hpp).
 //
 // Jets on the grid come from a piecewise-polynomial copy of the flat trajectory
 // (trajectory/piecewise_polynomial_jet.hpp); obstacle values and distances from
@@ -24,10 +25,11 @@
 #include "flatquad/core/error.hpp"
 #include "flatquad/geometry/distance.hpp"
 #include "flatquad/geometry/superellipsoid.hpp"
+#include "flatquad/planning/clearance.hpp"
 #include "flatquad/planning/constraint_set.hpp"
 #include "flatquad/planning/plan_result.hpp"
 #include "flatquad/planning/planning_problem.hpp"
-#include "flatquad/planning/point_functions.hpp"
+#include "flatquad/planning/detail/point_functions.hpp"
 #include "flatquad/trajectory/flat_trajectory.hpp"
 #include "flatquad/trajectory/piecewise_polynomial_jet.hpp"
 
@@ -73,91 +75,6 @@ inline std::vector<double> dense_grid(std::vector<double> collocation_tau,
   }
   grid.push_back(1.0);
   return grid;
-}
-
-/// Adds the smallest clearance from the path to the nominal obstacle surfaces (no margin) to
-/// `report`: per obstacle, the grid point minimizing the first-order estimate L / |grad L|, its
-/// exact distance, and for the obstacles that can be the closest a walk to the grid minimum of
-/// the exact distance and a parabola through it and its two neighbours.
-inline void add_obstacle_clearance(const PlanningProblem& problem,
-                                   const PiecewisePolynomialJet& poly,
-                                   const std::vector<double>& grid,
-                                   const std::vector<Eigen::Vector3d>& position,
-                                   VerificationReport* report) {
-  VerificationReport& rep = *report;
-  const std::size_t ng = grid.size();
-  // clearance to the nominal surfaces: exact distance around the best grid candidates of the
-  // first-order estimate L / |grad L|, refined by a parabola through three grid neighbours
-  // per obstacle: the best local minimum of the proxy on the grid, its exact distance
-  struct Candidate {
-    std::size_t obstacle = 0, g = 0;
-    double distance = kUnbounded;
-  };
-  std::vector<Candidate> candidates;
-  std::vector<double> proxy(ng);
-  for (std::size_t i = 0; i < problem.obstacles.size(); ++i) {
-    const LevelSet level_set(nominal_surface(problem.obstacles[i]));
-    for (std::size_t g = 0; g < ng; ++g) proxy[g] = level_set.first_order_distance(position[g]);
-    const std::size_t g =
-        static_cast<std::size_t>(std::min_element(proxy.begin(), proxy.end()) - proxy.begin());
-    candidates.push_back({i, g, signed_distance(level_set.surface(), position[g])});
-  }
-  double smallest = kUnbounded;
-  for (const Candidate& c : candidates) smallest = std::min(smallest, c.distance);
-  // refine the candidates that can matter: three grid neighbours and a parabola
-  for (const Candidate& c : candidates) {
-    if (!(c.distance <= 1.5 * smallest + 0.05)) continue;
-    const ConstraintSurface s = nominal_surface(problem.obstacles[c.obstacle]);
-    const std::size_t g = c.g, lo = g == 0 ? 0 : g - 1, hi = std::min(ng - 1, g + 1);
-    std::array<double, 3> taus{grid[lo], grid[g], grid[hi]};
-    std::array<double, 3> d{signed_distance(s, position[lo]), c.distance,
-                            signed_distance(s, position[hi])};
-    // walk downhill along the grid if the proxy's minimum is off the true one
-    std::size_t at = g;
-    for (int step = 0; step < 50; ++step) {
-      if (d[0] < d[1] && at > 1) {
-        --at;
-        taus = {grid[at - 1], grid[at], grid[at + 1]};
-        d = {signed_distance(s, position[at - 1]), d[0], d[1]};
-      } else if (d[2] < d[1] && at + 2 < ng) {
-        ++at;
-        taus = {grid[at - 1], grid[at], grid[at + 1]};
-        d = {d[1], d[2], signed_distance(s, position[at + 1])};
-      } else {
-        break;
-      }
-    }
-    double best = std::min({d[0], d[1], d[2]});
-    double best_tau = d[1] == best ? taus[1] : (d[0] == best ? taus[0] : taus[2]);
-    if (d[1] <= d[0] && d[1] <= d[2] && taus[0] < taus[1] && taus[1] < taus[2]) {
-      const double h1 = taus[1] - taus[0], h2 = taus[2] - taus[1];
-      const double s1 = (d[1] - d[0]) / h1, s2 = (d[2] - d[1]) / h2;
-      const double curvature = (s2 - s1) / (0.5 * (h1 + h2));
-      if (curvature > 0.0) {
-        // d'(t) is linear through s1 at the first midpoint and s2 at the second
-        const double tau_min =
-            std::clamp(0.5 * (taus[0] + taus[1]) - s1 / curvature, taus[0], taus[2]);
-        const double dm = signed_distance(s, poly.jet_at_tau(tau_min, 0).col(0));
-        if (dm < best) best = dm, best_tau = tau_min;
-      }
-    }
-    if (best < rep.min_obstacle_clearance) {
-      const Superellipsoid& ob = problem.obstacles[c.obstacle];
-      rep.min_obstacle_clearance = best;
-      rep.closest_obstacle =
-          ob.name.empty() ? "obstacle " + std::to_string(c.obstacle + 1) : ob.name;
-      rep.closest_obstacle_time = poly.to_time(best_tau);
-    }
-  }
-}
-
-/// The same for a trajectory alone (positions evaluated on the grid here).
-inline void add_obstacle_clearance(const PlanningProblem& problem, const FlatTrajectory& trajectory,
-                                   const std::vector<double>& grid, VerificationReport* report) {
-  const PiecewisePolynomialJet poly(trajectory);
-  std::vector<Eigen::Vector3d> position(grid.size());
-  for (std::size_t g = 0; g < grid.size(); ++g) position[g] = poly.jet_at_tau(grid[g], 0).col(0);
-  add_obstacle_clearance(problem, poly, grid, position, report);
 }
 
 /// Everything the dense check finds: the report, and for refinement the grid points where each

@@ -13,7 +13,7 @@
 //   print_level (0 = silent), sb = yes        no banner, no console journal unless print_level > 0
 //   mu_strategy, mu_oracle                    SolverOptions::ipopt_mu_strategy / _mu_oracle
 //   linear_solver                             SolverOptions::ipopt_linear_solver: "auto" resolves
-//                                             to "dense" (solvers/ipopt_dense_kkt.hpp, installed
+//                                             to "dense" (solvers/detail/ipopt_dense_kkt.hpp, installed
 //                                             in Ipopt's MA27 slot) for small KKT systems, else
 //                                             "mumps"
 //   hessian_approximation = exact             the problem's exact Hessian
@@ -51,7 +51,7 @@
 #pragma GCC diagnostic pop
 
 #include "flatquad/nlp/problem.hpp"
-#include "flatquad/solvers/ipopt_dense_kkt.hpp"
+#include "flatquad/solvers/detail/ipopt_dense_kkt.hpp"
 
 namespace flatquad {
 
@@ -350,7 +350,7 @@ class IpoptAdapter : public Ipopt::TNLP {
 namespace detail {
 
 /// Upper bound on the order of the dense part S of the KKT matrix that the dense solver
-/// factors (solvers/ipopt_dense_kkt.hpp): free variables plus equality rows (every inequality
+/// factors (solvers/detail/ipopt_dense_kkt.hpp): free variables plus equality rows (every inequality
 /// row is eliminated with its slack).
 inline int dense_kkt_order(const nlp::Problem& problem) {
   const int n = problem.num_variables(), m = problem.num_constraints();

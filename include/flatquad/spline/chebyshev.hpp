@@ -1,7 +1,7 @@
 // Chebyshev pseudospectral tools on the Chebyshev-Gauss-Lobatto (CGL) points of eq. (35):
 // barycentric weights, the differentiation matrix, Clenshaw-Curtis quadrature weights and
 // barycentric interpolation. The full-state collocation baseline
-// (planning/full_collocation_nlp.hpp, docs/full-collocation.md) is built on them.
+// (planning/full_collocation/, docs/full-collocation.md) is built on them.
 //
 // Everything works on the n CGL points in increasing order, tau_k = -cos(pi k / (n - 1)), the
 // order chebyshev_gauss_lobatto_points(n) returns (the paper's eq. (35) lists them decreasingly).

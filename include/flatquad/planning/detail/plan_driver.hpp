@@ -1,0 +1,257 @@
+// The one planner driver behind plan() (planning/planner.hpp), whatever the method: the starts,
+// the refinement loop of each start, the ranking of their outcomes, the result with its message,
+// and the timing. The methods plug in as policies (planning/flat/flat_method.hpp,
+// planning/full_collocation/full_collocation_method.hpp), each providing
+//
+//   using Nlp, Trajectory;                     the NLP class and what a solution is
+//   problem(), grid()                          the problem, the dense grid (normalized times)
+//   accepts_previous(FlatTrajectory)           whether a previous plan can start this method
+//   first_nlp(PlanStart)                       the first NLP of a start, with its initial point
+//   trajectory(nlp, x)                         the solution x as a trajectory
+//   check(trajectory)                          the dense check (detail::DenseCheck), no clearance
+//   add_clearance(trajectory, check)           the clearance report, for the plan returned
+//   refine(nlp, x, trajectory, check, note)    the next NLP after a failed check, or null with
+//                                              the reason in *note
+//   warm_start(from, solve, to)                the warm start of the next NLP
+//   describe(nlp, x or null, result)           horizon, collocation times, row sites
+//   refinement_detail(nlp)                     words after "N refinement(s)" in the message
+//
+// Never throws: an invalid problem comes back as PlanStatus::kInvalidProblem with the reason.
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "flatquad/core/error.hpp"
+#include "flatquad/nlp/problem.hpp"
+#include "flatquad/planning/initial_guess.hpp"
+#include "flatquad/planning/plan_result.hpp"
+#include "flatquad/planning/planned_trajectory.hpp"
+#include "flatquad/planning/planner_options.hpp"
+#include "flatquad/planning/planning_problem.hpp"
+#include "flatquad/planning/verification.hpp"
+#include "flatquad/solvers/solve.hpp"
+#include "flatquad/trajectory/flat_trajectory.hpp"
+
+namespace flatquad::detail {
+
+using PlanClock = std::chrono::steady_clock;
+
+inline double seconds_since(PlanClock::time_point t) {
+  return std::chrono::duration<double>(PlanClock::now() - t).count();
+}
+
+/// One start of a plan: its label, its guess path and, for the first start of a replan, the
+/// previous plan it follows instead.
+struct PlanStart {
+  std::string label;
+  GuessPath path;
+  const FlatTrajectory* previous = nullptr;
+};
+
+/// The starts: the previous plan (when the method accepts it), else the user's waypoints or the
+/// straight line; then the multi-start detours.
+template <class Method>
+std::vector<PlanStart> plan_starts(const Method& method, const PlanningProblem& problem,
+                                   const PlannerOptions& options) {
+  std::vector<PlanStart> starts;
+  const FlatTrajectory* previous = nullptr;
+  if (options.initial_trajectory.has_value()) {
+    if (method.accepts_previous(*options.initial_trajectory)) {
+      previous = &*options.initial_trajectory;
+    } else if (options.log) {
+      options.log("initial trajectory ignored: its spline differs from the problem's");
+    }
+  }
+  if (previous != nullptr) {
+    starts.push_back({"previous plan", straight_line_path(problem), previous});
+  } else if (problem.initial_guess.kind == InitialGuessKind::kWaypoints) {
+    starts.push_back({"waypoints", polyline_path(problem, problem.initial_guess.waypoints)});
+  } else {
+    starts.push_back({"straight line", straight_line_path(problem)});
+  }
+  const auto detours = detour_waypoint_sets(problem, problem.initial_guess.multi_start);
+  for (std::size_t i = 0; i < detours.size(); ++i) {
+    starts.push_back({"detour " + std::to_string(i + 1), polyline_path(problem, detours[i])});
+  }
+  return starts;
+}
+
+/// One start with its refinements.
+template <class Nlp>
+struct StartOutcome {
+  bool converged = false;
+  bool verified = false;
+  nlp::SolveResult solve;
+  DenseCheck check;
+  std::unique_ptr<Nlp> nlp;
+  std::unique_ptr<Nlp> previous_nlp;  ///< the NLP `solve` belongs to after a failed re-solve
+  int solves = 0;
+  int iterations = 0;
+  int refinements = 0;
+  double setup_seconds = 0.0;
+  double solve_seconds = 0.0;
+  std::string note;  ///< what happened beyond the last solve's words
+};
+
+/// Solves a start and refines it until its dense check holds, refinement is off or exhausted,
+/// or a re-solve fails (the last converged solution is kept).
+template <class Method>
+StartOutcome<typename Method::Nlp> run_start(const Method& method, const PlanStart& start,
+                                             const PlannerOptions& options) {
+  using Nlp = typename Method::Nlp;
+  const PlanningProblem& problem = method.problem();
+  StartOutcome<Nlp> out;
+  auto t_setup = PlanClock::now();
+  out.nlp = method.first_nlp(start);
+  out.setup_seconds += seconds_since(t_setup);
+  nlp::WarmStart warm;
+  bool have_warm = false;
+  for (int round = 0;; ++round) {
+    nlp::SolveResult result = solve(*out.nlp, problem.solver, have_warm ? &warm : nullptr);
+    ++out.solves;
+    out.iterations += result.iterations;
+    out.solve_seconds += result.seconds;
+    if (options.log) {
+      options.log(start.label + " solve " + std::to_string(out.solves) + ": " + result.message +
+                  ", " + std::to_string(result.iterations) + " iterations, " +
+                  std::to_string(out.nlp->num_variables()) + " variables, " +
+                  std::to_string(out.nlp->num_constraints()) + " constraints");
+    }
+    if (!nlp::succeeded(result.status)) {
+      if (out.converged) {
+        out.note = "refinement re-solve failed (" + result.message + ")";
+        out.nlp = std::move(out.previous_nlp);  // the NLP the kept solution belongs to
+        if (options.report_clearance) {
+          method.add_clearance(method.trajectory(*out.nlp, out.solve.x), &out.check);
+        }
+      } else {
+        out.solve = result;
+      }
+      return out;
+    }
+    t_setup = PlanClock::now();
+    out.converged = true;
+    out.solve = result;
+    const typename Method::Trajectory trajectory = method.trajectory(*out.nlp, result.x);
+    out.check = method.check(trajectory);
+    out.verified = out.check.report.passed;
+    std::unique_ptr<Nlp> refined;
+    if (!out.verified && problem.verify.refine && round < problem.verify.max_refinements) {
+      refined = method.refine(*out.nlp, result.x, trajectory, out.check, &out.note);
+    } else if (!out.verified && problem.verify.refine) {
+      out.note = "not verified after " + std::to_string(round) + " refinements";
+    }
+    if (!refined) {
+      // the clearance (exact distances) only for the plan that is returned
+      if (options.report_clearance) method.add_clearance(trajectory, &out.check);
+      out.setup_seconds += seconds_since(t_setup);
+      return out;
+    }
+    warm = method.warm_start(*out.nlp, result, *refined);
+    if (!options.warm_start_multipliers) {
+      warm.constraint_multipliers.resize(0);
+      warm.lower_bound_multipliers.resize(0);
+      warm.upper_bound_multipliers.resize(0);
+    }
+    have_warm = true;
+    out.previous_nlp = std::move(out.nlp);
+    out.nlp = std::move(refined);
+    ++out.refinements;
+    out.setup_seconds += seconds_since(t_setup);
+  }
+}
+
+/// Plans `problem` with `Method` (see the file comment).
+template <class Method>
+PlanResult run_plan(const PlanningProblem& problem, const PlannerOptions& options) {
+  using Outcome = StartOutcome<typename Method::Nlp>;
+  PlanResult result;
+  const auto t_start = PlanClock::now();
+  result.method = problem.method;
+  try {
+    const Method method(problem, options);
+    const std::vector<PlanStart> starts = plan_starts(method, problem, options);
+    result.setup_seconds = seconds_since(t_start);
+
+    std::vector<Outcome> outcomes;
+    for (const PlanStart& start : starts) {
+      outcomes.push_back(run_start(method, start, options));
+      const Outcome& o = outcomes.back();
+      result.solves += o.solves;
+      result.total_iterations += o.iterations;
+      result.setup_seconds += o.setup_seconds;
+      result.solve_seconds += o.solve_seconds;
+    }
+    // best: verified with the lowest objective, else converged with the smallest violation,
+    // else the first failure
+    const Outcome* best = nullptr;
+    auto rank = [](const Outcome& o) { return o.verified ? 0 : (o.converged ? 1 : 2); };
+    for (const Outcome& o : outcomes) {
+      if (best == nullptr || rank(o) < rank(*best)) {
+        best = &o;
+      } else if (rank(o) == rank(*best)) {
+        if (rank(o) == 0 && o.solve.objective < best->solve.objective) best = &o;
+        if (rank(o) == 1 && o.check.report.worst.violation < best->check.report.worst.violation) {
+          best = &o;
+        }
+      }
+    }
+    const Outcome& b = *best;
+    result.solve = b.solve;
+    result.num_variables = b.nlp->num_variables();
+    result.num_constraints = b.nlp->num_constraints();
+    result.objective = b.solve.objective;
+    const bool sized = b.solve.x.size() == b.nlp->num_variables();
+    method.describe(*b.nlp, sized ? &b.solve.x : nullptr, &result);
+    const std::string starts_note =
+        starts.size() > 1 ? " (best of " + std::to_string(starts.size()) + " starts)" : "";
+    if (!b.converged && b.solve.status == nlp::SolveStatus::kInvalidProblem) {
+      result.status = PlanStatus::kInvalidProblem;  // e.g. an unknown solver name
+      result.message = b.solve.message;
+    } else if (!b.converged) {
+      result.status = PlanStatus::kSolverFailed;
+      result.message = "solver failed: " + b.solve.message + starts_note;
+    } else {
+      result.verification = b.check.report;
+      const std::string refinements =
+          b.refinements > 0 ? ", " + std::to_string(b.refinements) + " refinement(s)" +
+                                  method.refinement_detail(*b.nlp)
+                            : "";
+      if (b.verified) {
+        result.status = PlanStatus::kVerified;
+        result.message = "verified on " + std::to_string(b.check.report.grid_points) +
+                         " dense-grid points" + refinements + "; " + b.solve.message + starts_note;
+      } else {
+        const bool warn = problem.verify.on_violation == OnViolation::kWarn;
+        result.status = warn ? PlanStatus::kUnverified : PlanStatus::kVerificationFailed;
+        result.message =
+            std::string(warn ? "UNVERIFIED (on_violation: warn): " : "dense-grid check failed: ") +
+            describe(b.check.report.worst) + refinements + (b.note.empty() ? "" : "; " + b.note) +
+            starts_note;
+      }
+    }
+    if (sized) {
+      PlannedTrajectory trajectory(method.trajectory(*b.nlp, b.solve.x));
+      const bool usable =
+          result.status == PlanStatus::kVerified || result.status == PlanStatus::kUnverified;
+      (usable ? result.trajectory : result.last_iterate) = std::move(trajectory);
+    }
+  } catch (const Error& e) {
+    result.status = PlanStatus::kInvalidProblem;
+    result.trajectory = PlannedTrajectory();
+    result.message = e.what();
+  } catch (const std::exception& e) {
+    result.status = PlanStatus::kSolverFailed;
+    result.trajectory = PlannedTrajectory();
+    result.message = std::string("planner: ") + e.what();
+  }
+  return result;
+}
+
+}  // namespace flatquad::detail
