@@ -19,6 +19,7 @@
 # (ERRATA item 22); beta = 1 here, written explicitly. The true arm length is 40 % longer than
 # the nominal one the controllers know (arm_length_error = alpha). FB and FF run too, for
 # comparison.
+# ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
 name: paper-simulation-1
 vehicle: {mass: 0.5, inertia: [0.002, 0.002, 0.004], arm_length: 0.2, gravity: 9.81}
 plan:

@@ -20,6 +20,7 @@
 #   - noise: sigma = 1 mm in position, 1 cm/s in velocity, 0.1 deg in attitude and 0.5 deg/s in
 #     the body rates (typical of motion capture indoors), held at 1 kHz, seed 1.
 #   - epsilon = 0.1 and Q = I as in Simulation 1.
+# ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
 name: paper-simulation-2-min-effort
 vehicle: {mass: 0.5, inertia: [0.002, 0.002, 0.004], arm_length: 0.2, gravity: 9.81}
 plan:

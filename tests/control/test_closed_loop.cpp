@@ -1,6 +1,7 @@
 // The closed-loop simulation: sampled mode converging to the continuous one, disturbances against
 // an analytic steady state, noise determinism, metrics against the samples, and every failure
 // path (domain guards at start and mid-run, integrator failure, disturbance failure, divergence).
+// ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
 #include <cmath>
 #include <stdexcept>
 

@@ -2,6 +2,7 @@
 // linearization against the matrix exponential of its error dynamics, the robust loops against
 // the robust linear error model e' = H e + J v_r, the corrected inversion against ERRATA's
 // explicit formulas, domain guards, and allocation-free noexcept steps.
+// ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
 #include <atomic>
 #include <cmath>
 #include <cstdio>

@@ -1,5 +1,6 @@
 // Gains <-> poles, the Hurwitz test, and the Lyapunov solver against an independent Kronecker
 // solve (vec(H^T P + P H) = (I (x) H^T + H^T (x) I) vec(P)).
+// ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
 #include <complex>
 #include <random>
 

@@ -13,6 +13,7 @@
 //    asserts the bound.
 // The FB vs RFB and FF vs RFF numbers of the full Simulation 1 setting are measured and printed
 // (recorded as test properties too); no ordering between them is asserted.
+// ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
 #include <cmath>
 #include <cstdio>
 #include <iostream>

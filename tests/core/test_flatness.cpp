@@ -1,12 +1,13 @@
 // The exact flatness maps (docs/flatness.md (F1)-(F8), (Q1)-(Q4)) against independent checks:
 // the model equations (7)-(11), time finite differences along trajectories, and Dual2 gradients
 // against finite differences of the double-precision formulas.
+// ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
 #include <cmath>
 
 #include <gtest/gtest.h>
 
 #include "flat_test_trajectories.hpp"
-#include "flatquad/autodiff/dual2.hpp"
+#include "flatquad/detail/autodiff/dual2.hpp"
 #include "flatquad/flatness/brunovsky_map.hpp"
 #include "flatquad/flatness/flatness_map.hpp"
 #include "flatquad/model/quadrotor_model.hpp"

@@ -11,6 +11,7 @@
 // on what the vehicle can do, or the optimal horizon shrinks towards zero; the paper does not give
 // them, so paper_simulation_2_min_time() states the ones used here (thrust, torques, body rates).
 // Minimum effort (118) is well posed on the fixed 5 s horizon as it stands.
+// ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
 #pragma once
 
 #include <cmath>

@@ -1,5 +1,6 @@
 // What a controller step returns: the inputs, a status (the domain guards of ERRATA item 24),
 // and the intermediate quantities of the law for logging and tests.
+// ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
 #pragma once
 
 #include <Eigen/Core>

@@ -1,5 +1,6 @@
 // Options of the four flatness-based tracking controllers (paper Sec. 5-6); docs/controllers.md
 // states each law and every default.
+// ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
 #pragma once
 
 #include <array>

@@ -18,6 +18,7 @@
 //
 //   e3''  = vbar3 - F3d'',         vbar3'  = F3d''' - K32 e3''  - K31 e3'  + v_r3'      (V5) (98)
 //   e3''' = vbar3' - F3d''',       vbar3'' = F3d'''' - K32 e3''' - K31 e3'' + v_r3''    (V6) (99)
+// ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
 #pragma once
 
 #include <array>

@@ -1,6 +1,6 @@
 // The four flatness-based tracking controllers of paper Sec. 5-6 as functors: FB (exact feedback
 // linearization, (42)-(54)), FF (exact feedforward linearization, (55)-(61)), and their robust
-// versions RFB (89)-(91) and RFF (92)-(99), with the corrections of ERRATA.md sections 1-3.
+// versions RFB (89)-(91) and RFF (92)-(99), with the corrections of ERRATA sections 1-3.
 // docs/controllers.md states every law with its equation numbers.
 //
 // One step, given the measured state X and the reference jet Fd (derivatives 0..6):
@@ -14,6 +14,7 @@
 //
 // Invariants checked at every step (domain guards, ERRATA item 24): g + vbar3 > 0, |theta| and
 // |phi| below the attitude limit, finite values, u1 > 0. Steps are noexcept and allocate nothing.
+// ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
 #pragma once
 
 #include <algorithm>

@@ -7,6 +7,7 @@
 // i.e. e_vec' = H e_vec with the companion matrix
 //   H = [0 1 0 ...; ...; 0 ... 0 1; -K_1 -K_2 ... -K_n]                            (K2)
 // (the paper's (54) prints +K in the last row, ERRATA item 13). n = 4 for x, y and n = 2 for z.
+// ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
 #pragma once
 
 #include <algorithm>

@@ -9,6 +9,7 @@
 // then decides: with Q symmetric positive definite, the solution P is positive definite if and
 // only if H is Hurwitz, so a Cholesky factorization of P is the Hurwitz check (no eigenvalue
 // solver, which would cost every translation unit that includes the controllers).
+// ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
 #pragma once
 
 #include <array>

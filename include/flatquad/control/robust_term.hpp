@@ -18,6 +18,7 @@
 // evaluating the same template on TimeJet numbers. In the per-axis form v_r3 depends on the z
 // errors only, so only F3d up to the 4th derivative is needed; the vector form needs F_d^(5) and
 // F_d^(6) as well.
+// ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
 #pragma once
 
 #include <array>

@@ -4,6 +4,7 @@
 // 20, 21). Writing v_r once as a function template and evaluating it on TimeJet<1> and
 // TimeJet<2> inputs (e, e', e'') gives those derivatives exactly, by the Leibniz rule, without a
 // hand-expanded formula per saturation and form. N = 0 is a plain value. Never allocates.
+// ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
 #pragma once
 
 #include <array>

@@ -1,4 +1,4 @@
-// The realisable tracking error of ERRATA.md section 3: e1 = x - F1d and e1' = x' - F1d' are
+// The realisable tracking error of ERRATA section 3: e1 = x - F1d and e1' = x' - F1d' are
 // measured; e1'' and e1''' need x'' and x''' (and likewise for y), which are not in the measured
 // state X and are reconstructed from it:
 //
@@ -12,6 +12,7 @@
 //    i.e. (7)-(8) and their derivatives under the applied u1d (ERRATA section 3).
 //
 // The error is e = (e1, e1', e1'', e1''', e2, e2', e2'', e2''', e3, e3').
+// ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
 #pragma once
 
 #include <cmath>

@@ -11,8 +11,9 @@
 //   y''' = -v3' tan(phi) / cos(theta)
 //          - w [ phi' / (cos^2(phi) cos(theta)) + tan(phi) sin(theta) theta' / cos^2(theta) ]   (Q4)
 //
-// The paper uses x'', x''', y'', y''' "of the state" without giving this map (ERRATA.md item 12).
+// The paper uses x'', x''', y'', y''' "of the state" without giving this map (ERRATA item 12).
 // Domain: w > 0 and |theta|, |phi| < 90 deg.
+// ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
 #pragma once
 
 #include <cmath>

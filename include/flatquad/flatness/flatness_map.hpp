@@ -13,7 +13,7 @@
 //   u2 = (Iy / l) theta'',  u3 = (Ix / l) phi''               (F8)  from (10), (11)
 //
 // The paper's (45)-(46) print l/Iy for Iy/l, give d^2/dt^2 tan(theta) in place of theta'', and
-// garble the roll term (ERRATA.md items 1-8); the forms above are derived in docs/flatness.md and
+// garble the roll term (ERRATA items 1-8); the forms above are derived in docs/flatness.md and
 // verified by tests (round trip, finite differences, open-loop integration of (7)-(11)).
 //
 // The functions are templated on the scalar type so the planner can evaluate them on
@@ -21,6 +21,7 @@
 //
 // Domain: w = g + z'' > 0 (thrust pointing up). Then r > 0, u1 > 0 and |theta|, |phi| < 90 deg
 // hold automatically. Outside it, FlatnessMap reports a status instead of returning NaN.
+// ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
 #pragma once
 
 #include <cmath>

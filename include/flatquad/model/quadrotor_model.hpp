@@ -7,7 +7,8 @@
 //   phi''   = ((l + Delta_l)/Ix) u3 + (l/Ix) d_phi                    (11), (67)
 //
 // d_x, d_y, d_z are forces [N]; d_theta, d_phi enter like the torque inputs, scaled by l/I, i.e.
-// they are forces at the arm [N] (ERRATA.md item 25). Delta_l [m] is the arm-length error.
+// they are forces at the arm [N] (ERRATA item 25). Delta_l [m] is the arm-length error.
+// ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
 #pragma once
 
 #include <cmath>

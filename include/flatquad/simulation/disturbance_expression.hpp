@@ -9,6 +9,7 @@
 // Needs the flatquad::muparser target. Each object owns its parsers; copies re-parse, so copies
 // can be evaluated from different threads. Evaluation is not noexcept-safe for concurrent use of
 // one object.
+// ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
 #pragma once
 
 #include <array>

@@ -1,0 +1,12 @@
+# The repository's structural rules (docs/architecture.md): the include rule between the rooms,
+# no header of 600 lines or more, no deprecated forwarding header used inside the tree, every
+# ERRATA citation pointing at an entry of docs/errata.md, nothing referring outside the tree.
+find_program(FLATQUAD_PYTHON3 python3 HINTS /usr/bin)
+if(NOT FLATQUAD_PYTHON3)
+  message(WARNING "flatquad: python3 not found; repository_rules is not registered "
+                  "(scripts/install-deps.sh installs it)")
+  return()
+endif()
+add_test(NAME repository_rules
+  COMMAND ${FLATQUAD_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_tree.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(repository_rules PROPERTIES LABELS fast TIMEOUT 120)
