@@ -35,6 +35,7 @@ ROOMS = {
 }
 MAX_HEADER_LINES = 600
 FORWARDING_MARK = "Deprecated forwarding header"
+FORWARDING_TEST = "tests/repository/test_forwarding_headers.cpp"  # the one file that uses them
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]flatquad/([^">]+)[">]', re.M)
 # (spelled in pieces so that the pattern does not match this file's own text)
 OUTSIDE = re.compile(r"\.\./shared|" + "shared" + r"/paper|" + "ERRATA" + r"\.md|/work/")
@@ -90,7 +91,7 @@ def main():
             for m in INCLUDE.finditer(text):
                 target = m.group(1)
                 line = text.count("\n", 0, m.start()) + 1
-                if target in forwarding:
+                if target in forwarding and rel != FORWARDING_TEST:
                     errors.append(f"{rel}:{line}: includes the deprecated forwarding header "
                                   f"flatquad/{target}; include its new path")
                 target_room = target.split("/")[0]

@@ -15,7 +15,8 @@ function(flatquad_add_test name)
 endfunction()
 
 # One folder per area, each with its own CMakeLists.txt calling flatquad_add_test().
-foreach(area core geometry planning baseline control cli hardening figures repository)
+foreach(area autodiff spline flatness trajectory geometry solvers planning control cli hardening
+        figures repository)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

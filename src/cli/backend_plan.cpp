@@ -5,13 +5,11 @@
 
 namespace flatquad::cli {
 
-PlanResult run_planner(const PlanningProblem& problem, const PlannerTuning& tuning,
+PlanResult run_planner(const PlanningProblem& problem, const PlannerOptions& options,
                        const PlannerLog& log) {
-  PlannerOptions options;
-  options.obstacle_screening_distance = tuning.obstacle_screening_distance;
-  options.screen_lift = tuning.screen_lift;
-  options.log = log;
-  return plan(problem, options);
+  PlannerOptions with_log = options;
+  if (log) with_log.log = log;
+  return plan(problem, with_log);
 }
 
 }  // namespace flatquad::cli

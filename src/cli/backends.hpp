@@ -18,7 +18,8 @@ using PlannerLog = std::function<void(const std::string&)>;
 
 /// Runs the planner on the problem. Everything that goes wrong is in the returned status
 /// (kInvalidProblem for a problem the planner rejects).
-PlanResult run_planner(const PlanningProblem& problem, const PlannerTuning& tuning = {},
+PlanResult run_planner(const PlanningProblem& problem,
+                       const PlannerOptions& options = PlannerOptions::every_row(),
                        const PlannerLog& log = {});
 
 /// Simulates controller `kind` tracking `reference` on the plant of `track`

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "flatquad/control/controller_options.hpp"
+#include "flatquad/planning/planner_options.hpp"
 #include "flatquad/planning/planning_problem.hpp"
 #include "flatquad/simulation/plant_options.hpp"
 
@@ -32,22 +33,14 @@ struct TrackSpec {
   SimulationOptions simulation;  ///< integrator, rates, duration, divergence limit
 };
 
-/// Planner options beyond the problem itself (`plan.screening`): they only make the NLP smaller;
-/// rows left out are added back wherever the dense check finds a violation (docs/planner.md).
-struct PlannerTuning {
-  /// Obstacle rows only at collocation points within this distance [m] of the obstacle's
-  /// margin-inflated bounding box; infinity keeps every row (the paper's formulation).
-  double obstacle_screening_distance = kUnbounded;
-  /// Lift rows only where g + z'' comes near its bound.
-  bool screen_lift = false;
-};
-
 struct Scenario {
   std::string file;  ///< the path as given (used in messages)
   std::string name;
   bool has_plan = false;
   PlanningProblem problem;  ///< vehicle and name are filled even without a plan section
-  PlannerTuning planner;
+  /// Planner options: a scenario plans every row (PlannerOptions::every_row(), the paper's
+  /// formulation) unless `plan.screening` asks for fewer (docs/scenario.md).
+  PlannerOptions planner = PlannerOptions::every_row();
   bool has_track = false;
   TrackSpec track;
 };

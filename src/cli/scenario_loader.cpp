@@ -11,6 +11,8 @@
 #include "flatquad/control/gains.hpp"
 #include "flatquad/geometry/distance.hpp"
 #include "flatquad/geometry/superellipsoid.hpp"
+#include "flatquad/nlp/problem.hpp"
+#include "flatquad/planning/limits.hpp"
 #include "flatquad/simulation/disturbance_expression.hpp"
 #include "scenario.hpp"
 #include "yaml_view.hpp"
@@ -23,15 +25,7 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegree = kPi / 180.0;
 constexpr long long kNoMax = std::numeric_limits<long long>::max();
 
-// Size limits that keep a scenario from exhausting memory (docs/scenario.md, "Limits").
-constexpr long long kMaxIntervals = 2000;
-constexpr long long kMaxControlPoints = 4000;    // per axis
-constexpr long long kMaxCollocationPoints = 4000;
-constexpr std::size_t kMaxObstacles = 1000;
-constexpr std::size_t kMaxWaypoints = 1000;
-constexpr double kMaxJacobianNonzeros = 2e7;      // about 0.3 GB of values and indices
-constexpr double kMaxVerificationPoints = 2e7;
-constexpr double kMaxHorizon = 1e5;               // [s]
+// The plan's limits are the library's (planning/limits.hpp); these are the tracking run's.
 constexpr double kMaxOutputSamples = 2e6;         // per controller
 constexpr double kMaxControlSteps = 1e8;
 constexpr double kBoxTolerance = 1e-9;
@@ -50,6 +44,12 @@ std::string fmt_vec(const Eigen::VectorXd& v) {
 }
 
 Eigen::Vector3d vec3(const YamlValue& v) { return v.numbers(3); }
+
+// The library's list of accepted names, as choice() takes them.
+template <std::size_t N>
+std::vector<std::string> names(const std::array<const char*, N>& list) {
+  return std::vector<std::string>(list.begin(), list.end());
+}
 
 // A pair [pitch, roll] given in radians under `key` or in degrees under `key_deg`, converted to
 // radians; each component within +-limit_rad (exclusive when `strict`).
@@ -250,7 +250,8 @@ Superellipsoid load_obstacle(const YamlValue& v, std::size_t index) {
   if (auto e = m.find("exponents")) {
     ob.exponents = vec3(*e);
     for (int i = 0; i < 3; ++i) {
-      if (!(ob.exponents[i] >= 2.0 && ob.exponents[i] <= 100.0)) {
+      if (!(ob.exponents[i] >= limits::kMinObstacleExponent &&
+            ob.exponents[i] <= limits::kMaxObstacleExponent)) {
         e->item(static_cast<std::size_t>(i))
             .expected("an exponent in [2, 100] (twice differentiable)");
       }
@@ -283,7 +284,8 @@ void load_cost(const YamlMap& m, PlanningProblem* p) {
     if (p->cost.effort_weights.sum() <= 0.0) wv.expected("at least one positive weight");
   }
   if (auto q = m.find("effort_quadrature_points")) {
-    p->cost.effort_quadrature_points = static_cast<int>(q->integer(2, 64));
+    p->cost.effort_quadrature_points = static_cast<int>(
+        q->integer(limits::kEffortQuadraturePoints.min, limits::kEffortQuadraturePoints.max));
   }
 }
 
@@ -298,7 +300,7 @@ void load_horizon(const YamlMap& m, PlanningProblem* p) {
     if (!(p->horizon.max > p->horizon.min)) {
       hi.expected("a maximum horizon > min = " + fmt(p->horizon.min) + " s (inverted bounds)");
     }
-    if (p->horizon.max > kMaxHorizon) hi.expected("a horizon <= " + fmt(kMaxHorizon) + " s");
+    if (p->horizon.max > limits::kMaxHorizon) hi.expected("a horizon <= " + fmt(limits::kMaxHorizon) + " s");
     if (auto init = hm.find("initial")) {
       p->horizon.duration = init->positive();
       if (p->horizon.duration < p->horizon.min || p->horizon.duration > p->horizon.max) {
@@ -306,7 +308,7 @@ void load_horizon(const YamlMap& m, PlanningProblem* p) {
                        fmt(p->horizon.max) + "] s");
       }
     } else {
-      p->horizon.duration = std::clamp(5.0, p->horizon.min, p->horizon.max);
+      p->horizon.duration = std::clamp(HorizonSpec{}.duration, p->horizon.min, p->horizon.max);
     }
     if (p->cost.kind == CostKind::kMinDerivative) {
       h.fail("a free horizon {min, max, initial} needs cost min_time or min_effort (a derivative "
@@ -318,7 +320,7 @@ void load_horizon(const YamlMap& m, PlanningProblem* p) {
     }
     p->horizon.free = false;
     p->horizon.duration = h.positive();
-    if (p->horizon.duration > kMaxHorizon) h.expected("a horizon <= " + fmt(kMaxHorizon) + " s");
+    if (p->horizon.duration > limits::kMaxHorizon) h.expected("a horizon <= " + fmt(limits::kMaxHorizon) + " s");
   }
 }
 
@@ -365,41 +367,29 @@ void check_angles_in_bounds(const AnglePair& a, const Interval& pitch, const Int
 }
 
 void check_sizes(const YamlMap& plan, const PlanningProblem& p) {
-  const double nc = KnotVector::control_point_count(p.spline.intervals, p.spline.order,
-                                                    p.spline.smoothness);
   const double points = p.collocation.points;
   const double obstacles = static_cast<double>(p.obstacles.size());
-  double nonzeros = 0.0;
-  if (p.method == PlanningMethod::kFlat) {
-    // per collocation point: obstacles + attitude, lift, inputs, rates, speed (at most 12 rows),
-    // each row touching at most 3 r control points.
-    nonzeros = points * (obstacles + 12.0) * 3.0 * p.spline.order;
-  } else {
-    // pseudospectral defects: 10 rows per node, each touching a whole row of the dense
-    // differentiation matrix, plus the obstacle and bound rows.
-    nonzeros = points * (10.0 * points + 13.0 + obstacles * 3.0);
-  }
-  if (nonzeros > kMaxJacobianNonzeros) {
+  const double nonzeros = limits::jacobian_nonzeros(p);
+  if (nonzeros > limits::kMaxJacobianNonzeros) {
     const YamlValue src = plan.find("collocation") ? *plan.find("collocation") : plan.self();
     std::ostringstream s;
     s.precision(2);
     s << "the NLP is too large: about " << std::scientific << nonzeros
-      << " Jacobian nonzeros (limit " << kMaxJacobianNonzeros << "), from " << points
+      << " Jacobian nonzeros (limit " << limits::kMaxJacobianNonzeros << "), from " << points
       << " collocation points, " << obstacles << " obstacles and spline order "
       << p.spline.order;
     src.fail(s.str());
   }
-  const double dense = static_cast<double>(p.verify.points_per_interval) * (points - 1.0);
-  if (dense > kMaxVerificationPoints) {
+  const double dense = limits::verification_points(p);
+  if (dense > limits::kMaxVerificationPoints) {
     const YamlValue src = plan.find("verify") ? *plan.find("verify") : plan.self();
     src.fail("the dense verification grid is too large: " + fmt(dense) + " points (limit " +
-             fmt(kMaxVerificationPoints) + "); lower verify.points_per_interval");
+             fmt(limits::kMaxVerificationPoints) + "); lower verify.points_per_interval");
   }
-  (void)nc;
 }
 
 PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
-                          const std::string& name, bool require_flat, PlannerTuning* tuning) {
+                          const std::string& name, bool require_flat, PlannerOptions* tuning) {
   const YamlMap m = v.map({"horizon", "t0", "cost", "effort_weights", "effort_quadrature_points",
                            "spline", "collocation", "start", "goal", "bounds", "obstacles",
                            "safety_margin", "method", "initial_guess", "solver", "verify",
@@ -418,39 +408,43 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
 
   if (auto s = m.find("spline")) {
     const YamlMap sm = s->map({"intervals", "order", "smoothness"});
-    p.spline.intervals = static_cast<int>(sm.at("intervals").integer(1, kMaxIntervals));
+    p.spline.intervals = static_cast<int>(
+        sm.at("intervals").integer(limits::kSplineIntervals.min, limits::kSplineIntervals.max));
     const YamlValue order = sm.at("order");
-    p.spline.order = static_cast<int>(order.integer(5, kMaxSplineOrder));
+    p.spline.order =
+        static_cast<int>(order.integer(limits::kSplineOrder.min, limits::kSplineOrder.max));
     const YamlValue smooth = sm.at("smoothness");
-    const long long smoothness = smooth.integer(4, kNoMax);
+    const long long smoothness = smooth.integer(limits::kMinSplineSmoothness, kNoMax);
     if (smoothness >= p.spline.order) {
-      smooth.expected("an integer in [4, " + std::to_string(p.spline.order - 1) +
+      smooth.expected("an integer in [" + std::to_string(limits::kMinSplineSmoothness) + ", " +
+                      std::to_string(p.spline.order - 1) +
                       "] (smoothness < order = " + std::to_string(p.spline.order) + ")");
     }
     p.spline.smoothness = static_cast<int>(smoothness);
     const long long nc = KnotVector::control_point_count(p.spline.intervals, p.spline.order,
                                                          p.spline.smoothness);
-    if (nc > kMaxControlPoints) {
+    if (nc > limits::kControlPoints.max) {
       s->fail("too many control points: " + std::to_string(nc) + " per axis (limit " +
-              std::to_string(kMaxControlPoints) + ")");
+              std::to_string(limits::kControlPoints.max) + ")");
     }
-    if (nc < 8) {
+    if (nc < limits::kControlPoints.min) {
       s->fail("expected at least 8 control points per axis (the 8 boundary conditions on x and "
               "y), got N (r - s) + s = " + std::to_string(nc));
     }
   }
   if (auto c = m.find("collocation")) {
     const YamlMap cm = c->map({"points", "nodes"});
-    const long long min_points = std::max(3, p.spline.intervals + 1);
-    p.collocation.points = static_cast<int>(cm.at("points").integer(min_points, kMaxCollocationPoints));
+    const long long min_points = limits::min_collocation_points(p.spline.intervals);
+    p.collocation.points =
+        static_cast<int>(cm.at("points").integer(min_points, limits::kMaxCollocationPoints));
     if (auto nodes = cm.find("nodes")) {
       p.collocation.nodes = nodes->choice({"chebyshev_gauss_lobatto", "uniform"}) == "uniform"
                                 ? NodeDistribution::kUniform
                                 : NodeDistribution::kChebyshevGaussLobatto;
     }
-  } else if (p.collocation.points < std::max(3, p.spline.intervals + 1)) {
+  } else if (p.collocation.points < limits::min_collocation_points(p.spline.intervals)) {
     v.fail("expected a collocation section with at least " +
-           std::to_string(std::max(3, p.spline.intervals + 1)) + " points");
+           std::to_string(limits::min_collocation_points(p.spline.intervals)) + " points");
   }
 
   std::optional<YamlValue> start_pos, goal_pos;
@@ -463,7 +457,7 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
 
   if (auto obs = m.find("obstacles")) {
     if (!obs->is_null()) {
-      const auto items = obs->items(0, kMaxObstacles);
+      const auto items = obs->items(0, limits::kMaxObstacles);
       for (std::size_t k = 0; k < items.size(); ++k) p.obstacles.push_back(load_obstacle(items[k], k));
     }
   }
@@ -488,7 +482,9 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
   if (auto ig = m.find("initial_guess")) {
     const YamlMap gm = ig->map({"kind", "waypoints", "multi_start", "seed"});
     if (auto w = gm.find("waypoints")) {
-      for (const auto& item : w->items(1, kMaxWaypoints)) p.initial_guess.waypoints.push_back(vec3(item));
+      for (const auto& item : w->items(1, limits::kMaxWaypoints)) {
+        p.initial_guess.waypoints.push_back(vec3(item));
+      }
       p.initial_guess.kind = InitialGuessKind::kWaypoints;
     }
     if (auto kind = gm.find("kind")) {
@@ -498,7 +494,10 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
         ig->fail("missing required key 'waypoints' (initial_guess.kind is waypoints)");
       }
     }
-    if (auto ms = gm.find("multi_start")) p.initial_guess.multi_start = static_cast<int>(ms->integer(0, 64));
+    if (auto ms = gm.find("multi_start")) {
+      p.initial_guess.multi_start =
+          static_cast<int>(ms->integer(limits::kMultiStart.min, limits::kMultiStart.max));
+    }
     if (auto seed = gm.find("seed")) {
       p.initial_guess.seed = static_cast<unsigned>(seed->integer(0, 4294967295LL));
     }
@@ -507,35 +506,44 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
     const YamlMap sm = s->map({"name", "tolerance", "constraint_tolerance", "max_iterations",
                                "max_seconds", "print_level", "nlopt_algorithm", "derivative_test",
                                "mu_strategy", "mu_oracle", "linear_solver"});
-    if (auto n = sm.find("name")) p.solver.name = n->choice({"ipopt", "nlopt"});
+    if (auto n = sm.find("name")) p.solver.name = n->choice(names(nlp::kSolverNames));
     if (auto t = sm.find("tolerance")) p.solver.tolerance = t->positive();
     if (auto t = sm.find("constraint_tolerance")) p.solver.constraint_tolerance = t->positive();
     if (auto it = sm.find("max_iterations")) {
-      p.solver.max_iterations = static_cast<int>(it->integer(1, 1000000));
+      p.solver.max_iterations = static_cast<int>(
+          it->integer(limits::kSolverIterations.min, limits::kSolverIterations.max));
     }
     if (auto t = sm.find("max_seconds")) p.solver.max_seconds = t->positive();
-    if (auto pl = sm.find("print_level")) p.solver.print_level = static_cast<int>(pl->integer(0, 12));
+    if (auto pl = sm.find("print_level")) {
+      p.solver.print_level =
+          static_cast<int>(pl->integer(limits::kPrintLevel.min, limits::kPrintLevel.max));
+    }
     if (auto a = sm.find("nlopt_algorithm")) {
-      p.solver.nlopt_algorithm = a->choice({"slsqp", "auglag_lbfgs", "mma", "ccsaq"});
+      p.solver.nlopt_algorithm = a->choice(names(nlp::kNloptAlgorithms));
     }
     if (auto d = sm.find("derivative_test")) p.solver.derivative_test = d->boolean();
-    if (auto mu = sm.find("mu_strategy")) p.solver.ipopt_mu_strategy = mu->choice({"adaptive", "monotone"});
+    if (auto mu = sm.find("mu_strategy")) {
+      p.solver.ipopt_mu_strategy = mu->choice(names(nlp::kIpoptMuStrategies));
+    }
     if (auto mo = sm.find("mu_oracle")) {
-      p.solver.ipopt_mu_oracle = mo->choice({"quality-function", "probing", "loqo"});
+      p.solver.ipopt_mu_oracle = mo->choice(names(nlp::kIpoptMuOracles));
     }
     if (auto ls = sm.find("linear_solver")) {
-      p.solver.ipopt_linear_solver = ls->choice({"auto", "dense", "mumps", "ma27", "ma57", "ma77",
-                                                 "ma86", "ma97", "pardiso"});
+      p.solver.ipopt_linear_solver = ls->choice(names(nlp::kIpoptLinearSolvers));
     }
   }
   if (auto vs = m.find("verify")) {
     const YamlMap vm = vs->map({"points_per_interval", "refine", "max_refinements", "tolerance",
                                 "on_violation"});
     if (auto n = vm.find("points_per_interval")) {
-      p.verify.points_per_interval = static_cast<int>(n->integer(1, 1000000));
+      p.verify.points_per_interval = static_cast<int>(
+          n->integer(limits::kPointsPerInterval.min, limits::kPointsPerInterval.max));
     }
     if (auto r = vm.find("refine")) p.verify.refine = r->boolean();
-    if (auto r = vm.find("max_refinements")) p.verify.max_refinements = static_cast<int>(r->integer(0, 100));
+    if (auto r = vm.find("max_refinements")) {
+      p.verify.max_refinements =
+          static_cast<int>(r->integer(limits::kMaxRefinements.min, limits::kMaxRefinements.max));
+    }
     if (auto t = vm.find("tolerance")) p.verify.tolerance = t->non_negative();
     if (auto o = vm.find("on_violation")) {
       p.verify.on_violation = o->choice({"fail", "warn"}) == "fail" ? OnViolation::kFail : OnViolation::kWarn;

@@ -20,3 +20,11 @@ if(TARGET flatquad-plan AND TARGET flatquad-track)
   flatquad_add_test(test_cli_io LABEL fast SOURCES test_cli_io.cpp LIBS flatquad_cli_io)
   target_compile_definitions(test_cli_io PRIVATE ${cli_exes})
 endif()
+
+# docs/scenario.md against the library's defaults and limits.
+if(TARGET flatquad_cli_io)
+  flatquad_add_test(test_documented_limits LABEL fast SOURCES test_documented_limits.cpp
+    LIBS flatquad_cli_io)
+  target_compile_definitions(test_documented_limits PRIVATE
+    FLATQUAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -14,8 +14,8 @@ endif()
 # Performance contracts (issue 6): shared-basis jets bit for bit, allocation-free steps.
 flatquad_add_test(test_flat_trajectory_jet LABEL fast SOURCES test_flat_trajectory_jet.cpp)
 flatquad_add_test(test_step_allocations LABEL fast SOURCES test_step_allocations.cpp
-  ${PROJECT_SOURCE_DIR}/tests/baseline/allocation_counter.cpp)
+  ${PROJECT_SOURCE_DIR}/tests/support/allocation_counter.cpp)
 if(TARGET flatquad::cvode)
   flatquad_add_test(test_dormand_prince LABEL fast SOURCES test_dormand_prince.cpp
-    ${PROJECT_SOURCE_DIR}/tests/baseline/allocation_counter.cpp LIBS flatquad::cvode)
+    ${PROJECT_SOURCE_DIR}/tests/support/allocation_counter.cpp LIBS flatquad::cvode)
 endif()

@@ -8,7 +8,7 @@
 #include <gtest/gtest.h>
 #include <Eigen/Core>
 
-#include "../baseline/allocation_counter.hpp"
+#include "allocation_counter.hpp"
 #include "control_test_support.hpp"
 #include "flatquad/control/flatness_controllers.hpp"
 #include "flatquad/control/trajectory_tracker.hpp"

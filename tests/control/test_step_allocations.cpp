@@ -2,7 +2,7 @@
 // (reference jet from the FlatTrajectory + control law) allocates nothing on the heap, for every
 // controller (FB, FF, RFB, RFF, the vector robust form, the FF and saturation variants), at
 // states along a perturbed path, inside and outside the reference's interval. The counting global
-// operator new is tests/baseline/allocation_counter.cpp.
+// operator new is tests/support/allocation_counter.cpp.
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -11,7 +11,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../baseline/allocation_counter.hpp"
+#include "allocation_counter.hpp"
 #include "control_test_support.hpp"
 #include "flatquad/control/flatness_controllers.hpp"
 #include "flatquad/control/trajectory_tracker.hpp"

@@ -47,7 +47,8 @@ TEST(PowAbs, SquaringEqualsStdPowAndItsDerivativeFormBitForBit) {
       EXPECT_EQ(fast, f0) << "a = " << a << ", p = " << p;
       const double reference = pow_abs<kStdPow>(a, e);
       EXPECT_EQ(reference, std::pow(std::abs(a), p));
-      EXPECT_NEAR(fast, reference, 1e-13 * std::max(1.0, reference)) << "a = " << a << ", p = " << p;
+      EXPECT_NEAR(fast, reference, 1e-13 * std::max(1.0, reference))
+          << "a = " << a << ", p = " << p;
     }
   }
 }
@@ -65,8 +66,8 @@ TEST(PowAbs, ExponentsAreClassifiedOnce) {
 TEST(LevelSet, SquaringEqualsStdPowWithDerivatives) {
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> u(-3.0, 3.0);
-  for (const Eigen::Vector3d& e : {Eigen::Vector3d(10, 10, 10), Eigen::Vector3d(2, 2, 10),
-                                   Eigen::Vector3d(2.5, 3.7, 4.0)}) {
+  for (const Eigen::Vector3d& e :
+       {Eigen::Vector3d(10, 10, 10), Eigen::Vector3d(2, 2, 10), Eigen::Vector3d(2.5, 3.7, 4.0)}) {
     const ConstraintSurface s{{1.0, -0.5, 2.0}, {1.5, 0.7, 2.5}, e, 1.1};
     for (int i = 0; i < 100; ++i) {
       using D = autodiff::Dual2<3>;
@@ -74,14 +75,16 @@ TEST(LevelSet, SquaringEqualsStdPowWithDerivatives) {
               z = D::variable(2.0 + u(rng), 2);
       const D a = level_set<kSquaring>(s, x, y, z), b = level_set<kStdPow>(s, x, y, z);
       EXPECT_NEAR(a.v, b.v, 1e-12 * std::max(1.0, std::abs(b.v)));
-      for (int k = 0; k < 3; ++k) EXPECT_NEAR(a.g[k], b.g[k], 1e-11 * std::max(1.0, std::abs(b.g[k])));
+      for (int k = 0; k < 3; ++k)
+        EXPECT_NEAR(a.g[k], b.g[k], 1e-11 * std::max(1.0, std::abs(b.g[k])));
       for (int k = 0; k < D::kHessianSize; ++k) {
         EXPECT_NEAR(a.h[k], b.h[k], 1e-10 * std::max(1.0, std::abs(b.h[k])));
       }
-      EXPECT_NEAR(level_set<kSquaring>(s, x.v, y.v, z.v), b.v, 1e-12 * std::max(1.0, std::abs(b.v)));
+      EXPECT_NEAR(level_set<kSquaring>(s, x.v, y.v, z.v), b.v,
+                  1e-12 * std::max(1.0, std::abs(b.v)));
       using D1 = autodiff::Dual1<3>;
-      const D1 c = level_set<kSquaring>(s, D1::variable(x.v, 0), D1::variable(y.v, 1),
-                                        D1::variable(z.v, 2));
+      const D1 c =
+          level_set<kSquaring>(s, D1::variable(x.v, 0), D1::variable(y.v, 1), D1::variable(z.v, 2));
       EXPECT_EQ(c.v, a.v);
       for (int k = 0; k < 3; ++k) EXPECT_EQ(c.g[k], a.g[k]);
     }
@@ -116,7 +119,8 @@ TEST(LevelSet, PrecomputedEvaluatorEqualsTheFunctionBitForBit) {
 TEST(LevelSet, PaperConstraintsShrinkAtZeroAltitude) {
   // At z = 0 the z-term ((0 - 5)/5)^10 = 1, so (114) reads ((x-2)/0.9)^2 + ((y-3)/0.9)^2 >= 0.1:
   // the cylinder's constraint radius there is 0.9 sqrt(0.1) = 0.2846 m.
-  const ConstraintSurface s = constraint_surface(paper_cylinder(), {0.1, SafetyMarginKind::kLevelSet});
+  const ConstraintSurface s =
+      constraint_surface(paper_cylinder(), {0.1, SafetyMarginKind::kLevelSet});
   const double r = 0.9 * std::sqrt(0.1);
   EXPECT_NEAR(level_set<kStdPow>(s, 2.0 + r, 3.0, 0.0), 0.0, 1e-12);
   EXPECT_LT(level_set<kStdPow>(s, 2.0 + 0.9 * r, 3.0, 0.0), 0.0);
@@ -129,7 +133,8 @@ TEST(LevelSet, PaperConstraintsShrinkAtZeroAltitude) {
 }
 
 TEST(LevelSet, DistanceMarginInflatesSemiAxes) {
-  const ConstraintSurface s = constraint_surface(paper_cylinder(), {0.25, SafetyMarginKind::kDistance});
+  const ConstraintSurface s =
+      constraint_surface(paper_cylinder(), {0.25, SafetyMarginKind::kDistance});
   EXPECT_NEAR(level_set<kStdPow>(s, 2.0 + 1.15, 3.0, 5.0), 0.0, 1e-12);
 }
 
@@ -177,14 +182,15 @@ TEST(SignedDistance, OutsideAnEllipsoidMatchesBruteForce) {
       const double th = M_PI * i / 400;
       for (int j = 0; j <= 800; ++j) {
         const double ph = 2 * M_PI * j / 800;
-        const Eigen::Vector3d q(2.0 * std::sin(th) * std::cos(ph), 1.0 * std::sin(th) * std::sin(ph),
-                                0.5 * std::cos(th));
+        const Eigen::Vector3d q(2.0 * std::sin(th) * std::cos(ph),
+                                1.0 * std::sin(th) * std::sin(ph), 0.5 * std::cos(th));
         best = std::min(best, (q - p).norm());
       }
     }
     return best;
   };
-  for (const Eigen::Vector3d& p : {Eigen::Vector3d(3, 1, 0.2), Eigen::Vector3d(-1, 2, 1), Eigen::Vector3d(0.5, -0.3, 1.5)}) {
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(3, 1, 0.2), Eigen::Vector3d(-1, 2, 1), Eigen::Vector3d(0.5, -0.3, 1.5)}) {
     EXPECT_NEAR(signed_distance(s, p), brute(p), 2e-3) << p.transpose();
   }
 }

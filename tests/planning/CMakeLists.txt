@@ -1,12 +1,19 @@
-# Planning core (issue 3): the flat NLP, verification, initial guesses, the Ipopt adapter and plan().
-flatquad_add_test(test_flat_nlp LABEL fast SOURCES test_flat_nlp.cpp allocation_counter.cpp)
-if(TARGET flatquad::ipopt)
-  flatquad_add_test(test_ipopt_adapter LABEL fast SOURCES test_ipopt_adapter.cpp LIBS flatquad::ipopt)
-  flatquad_add_test(test_dense_kkt LABEL fast SOURCES test_dense_kkt.cpp allocation_counter.cpp
-    LIBS flatquad_compiled)
+# planning/: the flat NLP, verification, initial guesses, the full-collocation baseline and plan()
+# with both methods.
+flatquad_add_test(test_flat_nlp LABEL fast SOURCES test_flat_nlp.cpp ${PROJECT_SOURCE_DIR}/tests/support/allocation_counter.cpp)
+flatquad_add_test(test_full_collocation_nlp LABEL fast SOURCES test_full_collocation_nlp.cpp ${PROJECT_SOURCE_DIR}/tests/support/allocation_counter.cpp)
+if(TARGET flatquad_compiled)
   flatquad_add_test(test_planner LABEL fast SOURCES test_planner.cpp LIBS flatquad_compiled)
   flatquad_add_test(test_planner_costs LABEL slow SOURCES test_planner_costs.cpp
     LIBS flatquad_compiled)
   flatquad_add_test(test_planner_performance LABEL fast SOURCES test_planner_performance.cpp
     LIBS flatquad_compiled)
+  if(TARGET flatquad::cvode)
+    flatquad_add_test(test_full_collocation_solve LABEL slow SOURCES test_full_collocation_solve.cpp
+      LIBS flatquad_compiled flatquad::cvode)
+  endif()
+  # Not a test: prints the measured comparison of docs/full-collocation.md.
+  add_executable(compare_formulations compare_formulations.cpp)
+  target_link_libraries(compare_formulations PRIVATE flatquad_compiled flatquad_warnings)
+  target_include_directories(compare_formulations PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 endif()

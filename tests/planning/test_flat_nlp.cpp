@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "allocation_counter.hpp"
+#include "derivative_check.hpp"
 #include "flatquad/flatness/flatness_map.hpp"
 #include "flatquad/planning/constraint_set.hpp"
 #include "flatquad/planning/flat/flat_planning_nlp.hpp"
@@ -60,30 +61,6 @@ TEST(GaussLegendre, IntegratesPolynomialsUpToDegree2nMinus1Exactly) {
              std::pow(q.nodes[static_cast<std::size_t>(i)], k);
       const double exact = (k % 2 == 1) ? 0.0 : 2.0 / (k + 1);
       EXPECT_NEAR(s, exact, 1e-14) << "n = " << n << ", k = " << k;
-    }
-  }
-}
-
-TEST(PiecewisePolynomialJet, MatchesTheBSplineJetEverywhere) {
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> u(-3.0, 3.0);
-  for (const SplineSpec& s : {SplineSpec{1, 12, 11}, SplineSpec{4, 8, 5}, SplineSpec{7, 6, 3}}) {
-    const KnotVector kv = KnotVector::clamped_uniform(s.intervals, s.order, s.smoothness);
-    std::array<Eigen::VectorXd, 3> alpha;
-    for (auto& a : alpha) {
-      a.resize(kv.num_control_points());
-      for (int j = 0; j < a.size(); ++j) a[j] = u(rng);
-    }
-    const FlatTrajectory traj(kv, alpha, 1.0, 4.5);
-    const PiecewisePolynomialJet poly(traj);
-    for (int k = 0; k <= 500; ++k) {
-      const double t = 1.0 + 3.5 * k / 500.0;
-      const FlatJet a = traj.jet<4>(t), b = poly.jet_at_tau(poly.to_tau(t));
-      for (int c = 0; c < 5; ++c) {
-        const double scale = std::max(1.0, a.col(c).cwiseAbs().maxCoeff());
-        EXPECT_LT((a.col(c) - b.col(c)).cwiseAbs().maxCoeff(), 1e-10 * scale)
-            << "N = " << s.intervals << " t = " << t << " derivative " << c;
-      }
     }
   }
 }
@@ -184,11 +161,12 @@ TEST_P(FlatNlpDerivatives, MatchCentralFiniteDifferences) {
   if (b.nlp->free_horizon()) x[x.size() - 1] = 5.3;
   Eigen::VectorXd lambda(b.nlp->num_constraints());
   for (int i = 0; i < lambda.size(); ++i) lambda[i] = n01(rng);
-  const fqt::DerivativeErrors e = fqt::finite_difference_errors(*b.nlp, x, 0.7, lambda);
+  const fqt::DerivativeErrors e = fqt::check_derivatives(*b.nlp, x, 0.7, lambda);
   EXPECT_LT(e.gradient, 1e-6);
-  EXPECT_LT(e.jacobian, 1e-6);
+  EXPECT_LT(e.jacobian, 1e-6) << e.worst_jacobian;
   EXPECT_LT(e.jacobian_outside_pattern, 1e-9);
-  EXPECT_LT(e.hessian, 1e-5);
+  EXPECT_LT(e.hessian, 1e-5) << e.worst_hessian;
+  EXPECT_LT(e.hessian_outside_pattern, 1e-5);
 }
 
 INSTANTIATE_TEST_SUITE_P(Problems, FlatNlpDerivatives, ::testing::Range(0, 6));
@@ -217,7 +195,7 @@ TEST(FlatNlp, CallbacksDoNotAllocate) {
       lambda(static_cast<std::size_t>(m), 0.3);
   Eigen::VectorXd x = b.x0;
   double f = 0.0;
-  const long before = fqt::allocation_count();
+  const long before = fqt::heap_allocations();
   for (int it = 0; it < 3; ++it) {
     x[1] += 0.01;
     ASSERT_TRUE(b.nlp->objective(x.data(), true, &f));
@@ -226,7 +204,7 @@ TEST(FlatNlp, CallbacksDoNotAllocate) {
     ASSERT_TRUE(b.nlp->jacobian(x.data(), false, jac.data()));
     ASSERT_TRUE(b.nlp->hessian(x.data(), false, 1.0, lambda.data(), hes.data()));
   }
-  EXPECT_EQ(fqt::allocation_count() - before, 0);
+  EXPECT_EQ(fqt::heap_allocations() - before, 0);
 }
 
 TEST(FlatNlp, NonFiniteInputIsReportedNotThrown) {

@@ -24,43 +24,6 @@ namespace {
 using namespace flatquad;
 namespace fqt = flatquad::testing;
 
-// Dual1 against Dual2 (same gradients) and central differences, on a composite of every
-// operation it implements.
-template <class S>
-S composite(const S& a, const S& b, const S& c) {
-  using std::atan2;
-  using std::exp;
-  using std::log;
-  using std::sqrt;
-  const S r = sqrt(a * a + b * b + 1.0);
-  return atan2(-b, r) * (2.0 - c) / (1.0 + a * a) + log(3.0 + c * c) * exp(0.1 * b) -
-         4.0 / (2.0 + r) + atan2(c, S(2.0)) + atan2(S(1.5), a + 3.0) +
-         pow_abs(a - 0.3, 3.5) + pow_abs(c, 10.0) - (-a);
-}
-
-TEST(Dual1, GradientsEqualDual2AndFiniteDifferences) {
-  std::mt19937 rng(9);
-  std::uniform_real_distribution<double> u(-1.5, 1.5);
-  for (int k = 0; k < 200; ++k) {
-    const std::array<double, 3> x{u(rng), u(rng), u(rng)};
-    using D1 = autodiff::Dual1<3>;
-    using D2 = autodiff::Dual2<3>;
-    const D1 f1 = composite(D1::variable(x[0], 0), D1::variable(x[1], 1), D1::variable(x[2], 2));
-    const D2 f2 = composite(D2::variable(x[0], 0), D2::variable(x[1], 1), D2::variable(x[2], 2));
-    EXPECT_NEAR(f1.v, f2.v, 1e-15 * std::max(1.0, std::abs(f2.v)));
-    for (int i = 0; i < 3; ++i) {
-      EXPECT_NEAR(f1.g[static_cast<std::size_t>(i)], f2.g[static_cast<std::size_t>(i)],
-                  1e-14 * std::max(1.0, std::abs(f2.g[static_cast<std::size_t>(i)])));
-      std::array<double, 3> xp = x, xm = x;
-      const double h = 1e-6;
-      xp[static_cast<std::size_t>(i)] += h;
-      xm[static_cast<std::size_t>(i)] -= h;
-      const double fd = (composite(xp[0], xp[1], xp[2]) - composite(xm[0], xm[1], xm[2])) / (2 * h);
-      EXPECT_NEAR(f1.g[static_cast<std::size_t>(i)], fd, 1e-6 * std::max(1.0, std::abs(fd)));
-    }
-  }
-}
-
 // The NLP's first-order passes (no Hessian structure asked for yet: Dual1) give the gradient
 // and Jacobian of the second-order passes (Dual2), and a Hessian asked for afterwards at the
 // same x is the Hessian of an NLP that always had it.

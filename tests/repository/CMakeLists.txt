@@ -1,6 +1,11 @@
 # The repository's structural rules (docs/architecture.md): the include rule between the rooms,
 # no header of 600 lines or more, no deprecated forwarding header used inside the tree, every
 # ERRATA citation pointing at an entry of docs/errata.md, nothing referring outside the tree.
+if(TARGET flatquad::ipopt)
+  flatquad_add_test(test_forwarding_headers LABEL fast SOURCES test_forwarding_headers.cpp
+    LIBS flatquad::ipopt)
+endif()
+
 find_program(FLATQUAD_PYTHON3 python3 HINTS /usr/bin)
 if(NOT FLATQUAD_PYTHON3)
   message(WARNING "flatquad: python3 not found; repository_rules is not registered "

@@ -29,9 +29,9 @@
 namespace flatquad {
 
 struct Superellipsoid {
-  std::string name;                                           ///< for reports ("obstacle 1" if empty)
-  Eigen::Vector3d center = Eigen::Vector3d::Zero();           ///< (x_ob, y_ob, z_ob) [m]
-  Eigen::Vector3d semi_axes = Eigen::Vector3d::Ones();        ///< (a, b, c) [m], positive
+  std::string name;                                     ///< for reports ("obstacle 1" if empty)
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();     ///< (x_ob, y_ob, z_ob) [m]
+  Eigen::Vector3d semi_axes = Eigen::Vector3d::Ones();  ///< (a, b, c) [m], positive
   Eigen::Vector3d exponents = Eigen::Vector3d::Constant(2.0);  ///< p per axis, >= 2
 };
 

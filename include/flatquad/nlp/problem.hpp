@@ -15,6 +15,8 @@
 //   results (e.g. flat-output jets at the collocation points) may be reused.
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <limits>
 #include <string>
 #include <vector>
@@ -99,20 +101,43 @@ inline bool succeeded(SolveStatus s) {
   return s == SolveStatus::kSuccess || s == SolveStatus::kAcceptable;
 }
 
+/// The names SolverOptions accepts (the scenario loader offers exactly these; docs/scenario.md).
+inline constexpr std::array<const char*, 2> kSolverNames{"ipopt", "nlopt"};
+/// NLopt algorithms (solvers/nlopt_solver.hpp says what each is).
+inline constexpr std::array<const char*, 5> kNloptAlgorithms{"slsqp", "auglag_lbfgs",
+                                                             "auglag_slsqp", "mma", "ccsaq"};
+inline constexpr std::array<const char*, 2> kIpoptMuStrategies{"adaptive", "monotone"};
+inline constexpr std::array<const char*, 3> kIpoptMuOracles{"quality-function", "probing",
+                                                            "loqo"};
+/// Ipopt's linear solvers: "auto" and "dense" are flatquad's (solvers/ipopt_solver.hpp), the HSL
+/// ones and Pardiso work only where Ipopt can load them.
+inline constexpr std::array<const char*, 9> kIpoptLinearSolvers{
+    "auto", "dense", "mumps", "ma27", "ma57", "ma77", "ma86", "ma97", "pardiso"};
+
+/// "a, b or c" for a list of names (for messages).
+template <std::size_t N>
+std::string list_in_words(const std::array<const char*, N>& names) {
+  std::string s;
+  for (std::size_t i = 0; i < N; ++i) {
+    s += (i == 0 ? "" : (i + 1 == N ? " or " : ", ")) + std::string(names[i]);
+  }
+  return s;
+}
+
 /// Options common to every backend. Backend-specific knobs go in `ipopt_*`/`nlopt_*` fields.
 struct SolverOptions {
-  std::string name = "ipopt";          ///< "ipopt" | "nlopt"
+  std::string name = "ipopt";          ///< one of kSolverNames
   double tolerance = 1e-8;             ///< convergence tolerance (Ipopt tol; NLopt ftol_rel/xtol)
   double constraint_tolerance = 1e-8;  ///< feasibility tolerance on g
   int max_iterations = 500;
   double max_seconds = 60.0;           ///< wall-clock limit for one solve
   int print_level = 0;                 ///< 0 silent; Ipopt print_level when > 0
-  std::string nlopt_algorithm = "slsqp";  ///< "slsqp" | "auglag_lbfgs" | "mma" | "ccsaq"
+  std::string nlopt_algorithm = "slsqp";  ///< one of kNloptAlgorithms
   bool derivative_test = false;        ///< run Ipopt's second-order derivative checker
-  std::string ipopt_mu_strategy = "adaptive";
-  std::string ipopt_mu_oracle = "quality-function";  ///< adaptive mu: "quality-function" | "probing" | "loqo"
-  /// "auto" (dense for small KKT systems, else MUMPS) | "dense" (solvers/detail/ipopt_dense_kkt.hpp) |
-  /// "mumps" | an HSL solver ("ma27", "ma57", ... when Ipopt can load one)
+  std::string ipopt_mu_strategy = "adaptive";        ///< one of kIpoptMuStrategies
+  std::string ipopt_mu_oracle = "quality-function";  ///< adaptive mu: one of kIpoptMuOracles
+  /// One of kIpoptLinearSolvers: "auto" (dense for small KKT systems, else MUMPS), "dense"
+  /// (solvers/detail/ipopt_dense_kkt.hpp), "mumps", an HSL solver when Ipopt can load one
   std::string ipopt_linear_solver = "auto";
 };
 

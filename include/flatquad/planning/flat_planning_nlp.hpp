@@ -1,5 +1,5 @@
-// Deprecated forwarding header, kept for one release: FlatPlanningNlp lives in flatquad/planning/flat/flat_planning_nlp.hpp
-// (docs/architecture.md, "Moved headers").
+// Deprecated forwarding header, kept for one release: FlatPlanningNlp lives in
+// flatquad/planning/flat/flat_planning_nlp.hpp (docs/architecture.md, "Moved headers").
 #pragma once
 
 #include "flatquad/planning/flat/flat_planning_nlp.hpp"

@@ -1,5 +1,5 @@
-// Deprecated forwarding header, kept for one release: the obstacle types and their geometry live
-// in flatquad/geometry/ (docs/architecture.md, "Moved headers").
+// Deprecated forwarding header, kept for one release: the obstacle types and their geometry live in
+// flatquad/geometry/ (docs/architecture.md, "Moved headers").
 #pragma once
 
 #include "flatquad/geometry/distance.hpp"

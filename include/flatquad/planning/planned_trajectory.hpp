@@ -25,8 +25,12 @@ class PlannedTrajectory {
   bool empty() const { return std::holds_alternative<std::monostate>(v_); }
   explicit operator bool() const { return !empty(); }
 
-  double t0() const { return visit([](const auto& t) { return t.t0(); }); }
-  double tf() const { return visit([](const auto& t) { return t.tf(); }); }
+  double t0() const {
+    return visit([](const auto& t) { return t.t0(); });
+  }
+  double tf() const {
+    return visit([](const auto& t) { return t.tf(); });
+  }
   double duration() const { return tf() - t0(); }
 
   /// The flat outputs at t: column k = k-th derivative, k = 0..4. B-splines hold their end
@@ -40,8 +44,9 @@ class PlannedTrajectory {
   /// The B-spline (flat method); throws Error for another kind.
   const FlatTrajectory& bspline() const {
     const FlatTrajectory* b = std::get_if<FlatTrajectory>(&v_);
-    require(b != nullptr, std::string("planned trajectory: expected the B-spline of a flat plan, ") +
-                              (empty() ? "got no trajectory" : "got a full-collocation one"));
+    require(b != nullptr,
+            std::string("planned trajectory: expected the B-spline of a flat plan, ") +
+                (empty() ? "got no trajectory" : "got a full-collocation one"));
     return *b;
   }
 

@@ -17,6 +17,7 @@
 #include "flatquad/core/compilation.hpp"
 #include "flatquad/core/error.hpp"
 #include "flatquad/geometry/superellipsoid.hpp"
+#include "flatquad/planning/limits.hpp"
 #include "flatquad/planning/plan_result.hpp"
 #include "flatquad/planning/planner_options.hpp"
 #include "flatquad/planning/planning_problem.hpp"
@@ -30,35 +31,76 @@
 
 namespace flatquad {
 
-/// Throws Error when the problem is inconsistent (what was expected, what came).
+/// Throws Error when the problem is inconsistent or outside the limits of planning/limits.hpp
+/// (what was expected, what came).
 inline void validate_planning_problem(const PlanningProblem& p) {
+  auto in = [](const limits::IntegerRange& r) {
+    return "[" + std::to_string(r.min) + ", " + std::to_string(r.max) + "]";
+  };
   p.vehicle.validate();
   require(std::isfinite(p.t0), "t0: expected a finite start time");
-  require(p.spline.order >= 5 && p.spline.order <= kMaxSplineOrder,
-          "spline order: expected an integer in [5, " + std::to_string(kMaxSplineOrder) +
-              "] (snap must exist), got " + std::to_string(p.spline.order));
-  require(p.spline.smoothness >= 0 && p.spline.smoothness < p.spline.order,
-          "spline smoothness: expected an integer in [0, order - 1], got " +
+  require(limits::kSplineOrder.contains(p.spline.order),
+          "spline order: expected an integer in " + in(limits::kSplineOrder) +
+              " (snap must exist), got " + std::to_string(p.spline.order));
+  require(p.spline.smoothness >= limits::kMinSplineSmoothness &&
+              p.spline.smoothness < p.spline.order,
+          "spline smoothness: expected an integer in [" +
+              std::to_string(limits::kMinSplineSmoothness) +
+              ", order - 1] (attitude and body rates continuous), got " +
               std::to_string(p.spline.smoothness));
-  require(p.spline.intervals >= 1 && p.spline.intervals <= 10000,
-          "spline intervals: expected an integer in [1, 10000], got " +
+  require(limits::kSplineIntervals.contains(p.spline.intervals),
+          "spline intervals: expected an integer in " + in(limits::kSplineIntervals) + ", got " +
               std::to_string(p.spline.intervals));
-  require(p.collocation.points >= 2 && p.collocation.points <= 100000,
-          "collocation points: expected an integer in [2, 100000], got " +
+  const long long nc = KnotVector::control_point_count(p.spline.intervals, p.spline.order,
+                                                       p.spline.smoothness);
+  require(limits::kControlPoints.contains(nc),
+          "spline: expected " + in(limits::kControlPoints) +
+              " control points per axis N (r - s) + s, got " + std::to_string(nc));
+  const long long min_points = limits::min_collocation_points(p.spline.intervals);
+  require(p.collocation.points >= min_points &&
+              p.collocation.points <= limits::kMaxCollocationPoints,
+          "collocation points: expected an integer in [" + std::to_string(min_points) + ", " +
+              std::to_string(limits::kMaxCollocationPoints) + "], got " +
               std::to_string(p.collocation.points));
-  require(p.verify.points_per_interval >= 1 && p.verify.points_per_interval <= 100000,
-          "verify points_per_interval: expected an integer in [1, 100000], got " +
+  require(limits::kPointsPerInterval.contains(p.verify.points_per_interval),
+          "verify points_per_interval: expected an integer in " +
+              in(limits::kPointsPerInterval) + ", got " +
               std::to_string(p.verify.points_per_interval));
-  require(p.verify.max_refinements >= 0, "verify max_refinements: expected >= 0");
+  require(limits::kMaxRefinements.contains(p.verify.max_refinements),
+          "verify max_refinements: expected an integer in " + in(limits::kMaxRefinements) +
+              ", got " + std::to_string(p.verify.max_refinements));
   require(std::isfinite(p.verify.tolerance) && p.verify.tolerance >= 0.0,
           "verify tolerance: expected a finite number >= 0");
-  require(p.horizon.duration > 0.0 && std::isfinite(p.horizon.duration),
-          "horizon: expected a positive duration, got " + std::to_string(p.horizon.duration));
+  require(p.horizon.duration > 0.0 && p.horizon.duration <= limits::kMaxHorizon,
+          "horizon: expected a positive duration <= 1e5 s, got " +
+              std::to_string(p.horizon.duration));
   if (p.horizon.free) {
     require(p.horizon.min > 0.0 && p.horizon.min <= p.horizon.duration &&
-                p.horizon.duration <= p.horizon.max && std::isfinite(p.horizon.max),
-            "horizon: expected 0 < min <= initial <= max < inf");
+                p.horizon.duration <= p.horizon.max && p.horizon.max <= limits::kMaxHorizon,
+            "horizon: expected 0 < min <= initial <= max <= 1e5 s");
   }
+  if (p.cost.kind == CostKind::kMinEffort) {
+    require(limits::kEffortQuadraturePoints.contains(p.cost.effort_quadrature_points),
+            "effort quadrature points: expected an integer in " +
+                in(limits::kEffortQuadraturePoints) + ", got " +
+                std::to_string(p.cost.effort_quadrature_points));
+  }
+  require(limits::kMultiStart.contains(p.initial_guess.multi_start),
+          "initial_guess multi_start: expected an integer in " + in(limits::kMultiStart) +
+              ", got " + std::to_string(p.initial_guess.multi_start));
+  require(p.initial_guess.waypoints.size() <= limits::kMaxWaypoints,
+          "initial_guess waypoints: expected at most " + std::to_string(limits::kMaxWaypoints));
+  require(p.obstacles.size() <= limits::kMaxObstacles,
+          "obstacles: expected at most " + std::to_string(limits::kMaxObstacles));
+  require(limits::kSolverIterations.contains(p.solver.max_iterations),
+          "solver max_iterations: expected an integer in " + in(limits::kSolverIterations) +
+              ", got " + std::to_string(p.solver.max_iterations));
+  require(limits::jacobian_nonzeros(p) <= limits::kMaxJacobianNonzeros,
+          "the NLP is too large: about " + std::to_string(limits::jacobian_nonzeros(p)) +
+              " Jacobian nonzeros (limit 2e7)");
+  require(limits::verification_points(p) <= limits::kMaxVerificationPoints,
+          "the dense verification grid is too large: " +
+              std::to_string(limits::verification_points(p)) + " points (limit 2e7)");
   for (int a = 0; a < 3; ++a) {
     require(!(p.bounds.position_min[a] > p.bounds.position_max[a]),
             "bounds position: expected min <= max on every axis");
@@ -72,13 +114,15 @@ inline void validate_planning_problem(const PlanningProblem& p) {
   for (std::size_t i = 0; i < p.obstacles.size(); ++i) {
     const Superellipsoid& ob = p.obstacles[i];
     require(ob.center.allFinite() && (ob.semi_axes.array() > 0.0).all() &&
-                ob.semi_axes.allFinite() && (ob.exponents.array() >= 2.0).all() &&
-                ob.exponents.allFinite(),
+                ob.semi_axes.allFinite() &&
+                (ob.exponents.array() >= limits::kMinObstacleExponent).all() &&
+                (ob.exponents.array() <= limits::kMaxObstacleExponent).all(),
             "obstacle " + std::to_string(i + 1) +
-                ": expected a finite centre, positive semi-axes and exponents >= 2");
+                ": expected a finite centre, positive semi-axes and exponents in [2, 100]");
     const ConstraintSurface s = constraint_surface(ob, p.safety_margin);
     for (const BoundaryState* b : {&p.start, &p.goal}) {
-      require(level_set<PowerMethod::kStdPow>(s, b->position[0], b->position[1], b->position[2]) > 0.0,
+      require(level_set<PowerMethod::kStdPow>(s, b->position[0], b->position[1],
+                                              b->position[2]) > 0.0,
               std::string(b == &p.start ? "start" : "goal") + " position: inside obstacle " +
                   (ob.name.empty() ? std::to_string(i + 1) : ob.name) + " (margin included)");
     }
@@ -99,6 +143,7 @@ FLATQUAD_HEAVY_INLINE PlanResult plan(const PlanningProblem& problem,
 FLATQUAD_HEAVY_INLINE PlanResult plan(const PlanningProblem& problem, const PlannerOptions& options) {
   try {
     validate_planning_problem(problem);
+    validate_planner_options(options);
   } catch (const Error& e) {
     PlanResult result;
     result.method = problem.method;

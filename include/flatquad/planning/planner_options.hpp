@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 
+#include "flatquad/core/error.hpp"
 #include "flatquad/geometry/superellipsoid.hpp"
 #include "flatquad/planning/flat/flat_nlp_options.hpp"
 #include "flatquad/planning/plan_result.hpp"
@@ -98,6 +99,16 @@ inline bool screening_keeps_lift_row(double z_acceleration, double lower, double
   if (!options.screen_lift) return true;
   const double w = z_acceleration + gravity;
   return !(w > lower + 0.5 * gravity);
+}
+
+/// Throws Error naming the field when an option is out of its range.
+inline void validate_planner_options(const PlannerOptions& o) {
+  require(o.obstacle_screening_distance >= 0.0,
+          "PlannerOptions::obstacle_screening_distance: expected a distance >= 0 [m] (infinity: "
+          "no screening)");
+  require(o.refinement_stride >= 0, "PlannerOptions::refinement_stride: expected >= 0 (0: auto)");
+  require(o.obstacle_refinement_stride >= 1,
+          "PlannerOptions::obstacle_refinement_stride: expected >= 1");
 }
 
 }  // namespace flatquad

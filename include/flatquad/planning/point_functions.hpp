@@ -1,5 +1,5 @@
-// Deprecated forwarding header, kept for one release: the flat NLP's point functions (an internal) lives in flatquad/planning/detail/point_functions.hpp
-// (docs/architecture.md, "Moved headers").
+// Deprecated forwarding header, kept for one release: the flat NLP's point functions (internals)
+// live in flatquad/planning/detail/point_functions.hpp (docs/architecture.md, "Moved headers").
 #pragma once
 
 #include "flatquad/planning/detail/point_functions.hpp"

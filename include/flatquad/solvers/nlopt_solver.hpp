@@ -106,7 +106,7 @@ inline nlp::SolveResult solve_with_nlopt(nlp::Problem& problem, const nlp::Solve
   } else {
     return finish(nlp::SolveStatus::kInvalidProblem,
                   "unknown NLopt algorithm '" + name +
-                      "': expected slsqp, auglag_lbfgs, auglag_slsqp, mma or ccsaq");
+                      "': expected " + nlp::list_in_words(nlp::kNloptAlgorithms));
   }
   if (!(options.tolerance > 0.0) || !(options.constraint_tolerance > 0.0) ||
       options.max_iterations < 1 || !(options.max_seconds > 0.0)) {

@@ -219,10 +219,10 @@ PlanResult run_plan(const PlanningProblem& problem, const PlannerOptions& option
       result.message = "solver failed: " + b.solve.message + starts_note;
     } else {
       result.verification = b.check.report;
-      const std::string refinements =
-          b.refinements > 0 ? ", " + std::to_string(b.refinements) + " refinement(s)" +
-                                  method.refinement_detail(*b.nlp)
-                            : "";
+      const std::string refinements = b.refinements > 0
+                                          ? ", " + std::to_string(b.refinements) +
+                                                " refinement(s)" + method.refinement_detail(*b.nlp)
+                                          : "";
       if (b.verified) {
         result.status = PlanStatus::kVerified;
         result.message = "verified on " + std::to_string(b.check.report.grid_points) +

@@ -424,9 +424,8 @@ class FlatPlanningNlp final : public nlp::Problem {
     if (!cache_.values([&] { return compute_values(x); })) return false;
     if (!derivatives) return true;
     second = second || hessian_built_;
-    return cache_.derivatives(second ? 2 : 1, [&](int order) {
-      return compute_derivatives(x, order == 2);
-    });
+    return cache_.derivatives(second ? 2 : 1,
+                              [&](int order) { return compute_derivatives(x, order == 2); });
   }
 
   bool compute_values(const double* x) {
@@ -455,8 +454,8 @@ class FlatPlanningNlp final : public nlp::Problem {
         }
         double value = cost_.constant;
         for (int v = 0; v < n_free_; ++v) {
-          value += x[v] * (qy_[static_cast<std::size_t>(v)] +
-                           cost_.linear[static_cast<std::size_t>(v)]);
+          value +=
+              x[v] * (qy_[static_cast<std::size_t>(v)] + cost_.linear[static_cast<std::size_t>(v)]);
         }
         quadratic_value_ = value;
         objective_value_ = cost_scale(T, 0) * value;

@@ -158,8 +158,8 @@ class FullCollocationMethod {
     // and the node rows the new solution comes near (screening)
     const FullCollocationNodeRows rows = screened_rows(
         [&trajectory](double t) { return trajectory.jet(t); }, trajectory.duration(), &nlp);
-    const bool new_rows = !rows.all && (count_rows(rows) != nlp.num_lift_rows() +
-                                                              nlp.num_obstacle_rows());
+    const bool new_rows =
+        !rows.all && (count_rows(rows) != nlp.num_lift_rows() + nlp.num_obstacle_rows());
     if (sites.size() == before && !new_rows) {
       *note = other_violations
                   ? "violations of families the baseline imposes at its nodes only (not refined)"
@@ -216,7 +216,8 @@ class FullCollocationMethod {
     for (int k : nlp.lift_nodes()) keys.emplace_back(1, k, 0, 0.0);
     for (int k = 0; k < nlp.num_speed_rows(); ++k) keys.emplace_back(2, k, 0, 0.0);
     for (const auto& [o, k] : nlp.obstacle_rows()) keys.emplace_back(3, o, k, 0.0);
-    for (const FullCollocationSite& s : nlp.sites()) keys.emplace_back(4, s.obstacle, s.axis, s.tau);
+    for (const FullCollocationSite& s : nlp.sites())
+      keys.emplace_back(4, s.obstacle, s.axis, s.tau);
     return keys;
   }
 
@@ -233,20 +234,24 @@ class FullCollocationMethod {
                   "; full collocation expects the default (docs/full-collocation.md)");
     };
     if (options.nlp != defaults.nlp) {
-      refuse("nlp", "the flat NLP's structural options do not apply to full collocation (its "
-                    "obstacle rows are the level set (20), its end states fixed variables)");
+      refuse("nlp",
+             "the flat NLP's structural options do not apply to full collocation (its "
+             "obstacle rows are the level set (20), its end states fixed variables)");
     }
     if (options.refinement_stride != defaults.refinement_stride) {
-      refuse("refinement_stride", "full collocation places its own rows along a violated "
-                                  "stretch (FC10), a few per stretch");
+      refuse("refinement_stride",
+             "full collocation places its own rows along a violated "
+             "stretch (FC10), a few per stretch");
     }
     if (options.obstacle_refinement_stride != defaults.obstacle_refinement_stride) {
-      refuse("obstacle_refinement_stride", "full collocation places its own rows along a "
-                                           "violated stretch (FC10), a few per stretch");
+      refuse("obstacle_refinement_stride",
+             "full collocation places its own rows along a "
+             "violated stretch (FC10), a few per stretch");
     }
     if (!options.initial_rows.empty()) {
-      refuse("initial_rows", "these are rows of a flat plan's NLP, which full collocation does "
-                             "not have");
+      refuse("initial_rows",
+             "these are rows of a flat plan's NLP, which full collocation does "
+             "not have");
     }
   }
 
@@ -257,8 +262,7 @@ class FullCollocationMethod {
     FullCollocationNodeRows rows;
     if (!(options_.obstacle_screening_distance < kUnbounded) && !options_.screen_lift) return rows;
     if (current != nullptr && current->num_lift_rows() == current->num_nodes() &&
-        current->num_obstacle_rows() ==
-            current->num_obstacles() * (current->num_nodes() - 2)) {
+        current->num_obstacle_rows() == current->num_obstacles() * (current->num_nodes() - 2)) {
       return rows;  // every row already
     }
     rows.all = false;
@@ -278,7 +282,8 @@ class FullCollocationMethod {
       }
       if (k == 0 || k == n - 1) continue;
       for (std::size_t o = 0; o < problem_.obstacles.size(); ++o) {
-        const ConstraintSurface s = constraint_surface(problem_.obstacles[o], problem_.safety_margin);
+        const ConstraintSurface s =
+            constraint_surface(problem_.obstacles[o], problem_.safety_margin);
         if (screening_keeps_obstacle_row(s, J.col(0), options_)) rows.obstacle[o].push_back(k);
       }
     }
@@ -306,7 +311,8 @@ class FullCollocationMethod {
       while (i < violated.size()) {
         // a run: consecutive grid points
         std::size_t j = i;
-        while (j + 1 < violated.size() && grid_index(violated[j + 1]) == grid_index(violated[j]) + 1)
+        while (j + 1 < violated.size() &&
+               grid_index(violated[j + 1]) == grid_index(violated[j]) + 1)
           ++j;
         const std::size_t length = j - i + 1;
         const std::size_t count = std::min<std::size_t>(length, kSitesPerRun);

@@ -4,8 +4,8 @@
 // states, the bounds, and the maps between node values and trajectories.
 //
 // Variables, at n ascending Chebyshev-Gauss-Lobatto points tau_k (eq. (35)) of [t0, t0 + T]:
-//   z_k = (X_k, U_k) in R^13, X = (x, x', y, y', z, z', theta, theta', phi, phi'), U = (u1, u2, u3),
-//   and the horizon T when it is free; variable j = 13 k + component, T last          (FC1)
+//   z_k = (X_k, U_k) in R^13, X = (x, x', y, y', z, z', theta, theta', phi, phi'), U = (u1, u2,
+//   u3), and the horizon T when it is free; variable j = 13 k + component, T last          (FC1)
 // Rows, in this order: the defects (FC2), 10 per node; the lift rows (FC5) at `lift_nodes()`;
 // the speed rows (FC6) at the interior nodes; the obstacle rows (FC7) at `obstacle_rows()`; the
 // refinement sites (FC10). Lift and obstacle rows sit at every (interior) node unless screening
@@ -371,7 +371,6 @@ class FullCollocationModel {
     const Superellipsoid& ob = problem_.obstacles[static_cast<std::size_t>(o)];
     return ob.name.empty() ? "obstacle " + std::to_string(o + 1) : ob.name;
   }
-
 
   void set_node_rows(const FullCollocationNodeRows& rows) {
     if (rows.all) {

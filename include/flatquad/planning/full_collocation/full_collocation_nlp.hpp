@@ -191,8 +191,8 @@ class FullCollocationNlp final : public nlp::Problem, public FullCollocationMode
     }
     for (const auto& [o, k] : obstacle_rows_) {
       g[row++] = level_set<PowerMethod::kStdPow>(surfaces_[static_cast<std::size_t>(o)],
-                                                 x[state_variable(k, kX)],
-                                                 x[state_variable(k, kY)], x[state_variable(k, kZ)]);
+                                                 x[state_variable(k, kX)], x[state_variable(k, kY)],
+                                                 x[state_variable(k, kZ)]);
     }
     for (std::size_t i = 0; i < sites_.size(); ++i, ++row) {
       const Eigen::Vector3d P = site_position(x, i);
@@ -489,7 +489,8 @@ class FullCollocationNlp final : public nlp::Problem, public FullCollocationMode
                 h += ai[static_cast<std::size_t>(a)].g[static_cast<std::size_t>(p)] *
                      aj[static_cast<std::size_t>(a)].g[static_cast<std::size_t>(r)];
               }
-              values[slots_.cross[static_cast<std::size_t>(slots_.cross_index(i, j, p, r))]] += q * h;
+              values[slots_.cross[static_cast<std::size_t>(slots_.cross_index(i, j, p, r))]] +=
+                  q * h;
             }
           }
         }
@@ -550,15 +551,16 @@ class FullCollocationNlp final : public nlp::Problem, public FullCollocationMode
     using D2 = autodiff::Dual2<3>;
     const Eigen::Vector3d P = site_position(x, i);
     return level_set<PowerMethod::kStdPow>(surfaces_[static_cast<std::size_t>(sites_[i].obstacle)],
-                               D2::variable(P[0], 0), D2::variable(P[1], 1), D2::variable(P[2], 2));
+                                           D2::variable(P[0], 0), D2::variable(P[1], 1),
+                                           D2::variable(P[2], 2));
   }
 
   autodiff::Dual2<3> obstacle_dual(const double* x, std::size_t o, int k) const {
     using D2 = autodiff::Dual2<3>;
     using namespace state_index;
     return level_set<PowerMethod::kStdPow>(surfaces_[o], D2::variable(x[state_variable(k, kX)], 0),
-                               D2::variable(x[state_variable(k, kY)], 1),
-                               D2::variable(x[state_variable(k, kZ)], 2));
+                                           D2::variable(x[state_variable(k, kY)], 1),
+                                           D2::variable(x[state_variable(k, kZ)], 2));
   }
 
   detail::FullCollocationSlots slots_;

@@ -120,7 +120,8 @@ inline ControlPointMap control_point_map(const PlanningProblem& problem, const K
   }
   for (int p = 0; p < na; ++p) {
     const int v = map.free_index[static_cast<std::size_t>(p)];
-    if (v >= 0) map.dependency[static_cast<std::size_t>(p)] = ControlPointDependency{{v}, {1.0}, 0.0};
+    if (v >= 0)
+      map.dependency[static_cast<std::size_t>(p)] = ControlPointDependency{{v}, {1.0}, 0.0};
   }
   return map;
 }

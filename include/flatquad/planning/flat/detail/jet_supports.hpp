@@ -133,7 +133,7 @@ class JetSupports {
   KnotVector knots_;
   int n_ = 0;
   std::map<double, int> instant_index_;
-  std::vector<AxisSupport> supports_;  ///< instant * 3 + axis
+  std::vector<AxisSupport> supports_;                 ///< instant * 3 + axis
   std::vector<std::array<double, kOrders>> scratch_;  ///< construction only
   std::vector<char> touched_;                         ///< construction only
   std::vector<int> used_;                             ///< construction only

@@ -176,17 +176,28 @@ class TermTable {
   bool differentiate(const Term& t, const JetSupports& supports, double T, bool second,
                      const VehicleParameters& vehicle) {
     switch (t.nv) {
-      case 1: return differentiate<1>(t, supports, T, second, vehicle);
-      case 2: return differentiate<2>(t, supports, T, second, vehicle);
-      case 3: return differentiate<3>(t, supports, T, second, vehicle);
-      case 4: return differentiate<4>(t, supports, T, second, vehicle);
-      case 5: return differentiate<5>(t, supports, T, second, vehicle);
-      case 6: return differentiate<6>(t, supports, T, second, vehicle);
-      case 7: return differentiate<7>(t, supports, T, second, vehicle);
-      case 8: return differentiate<8>(t, supports, T, second, vehicle);
-      case 9: return differentiate<9>(t, supports, T, second, vehicle);
-      case 10: return differentiate<10>(t, supports, T, second, vehicle);
-      default: return false;
+      case 1:
+        return differentiate<1>(t, supports, T, second, vehicle);
+      case 2:
+        return differentiate<2>(t, supports, T, second, vehicle);
+      case 3:
+        return differentiate<3>(t, supports, T, second, vehicle);
+      case 4:
+        return differentiate<4>(t, supports, T, second, vehicle);
+      case 5:
+        return differentiate<5>(t, supports, T, second, vehicle);
+      case 6:
+        return differentiate<6>(t, supports, T, second, vehicle);
+      case 7:
+        return differentiate<7>(t, supports, T, second, vehicle);
+      case 8:
+        return differentiate<8>(t, supports, T, second, vehicle);
+      case 9:
+        return differentiate<9>(t, supports, T, second, vehicle);
+      case 10:
+        return differentiate<10>(t, supports, T, second, vehicle);
+      default:
+        return false;
     }
   }
 
@@ -311,8 +322,8 @@ class TermTable {
   std::vector<double> coefs_;  ///< every term's C
   int deriv_size_ = 0;
   int max_local_ = 0;
-  std::vector<double> derivs_;   ///< per term: gradient then Hessian (lower, row-major)
-  std::vector<double> scratch_;  ///< M = C H of add_hessian
+  std::vector<double> derivs_;              ///< per term: gradient then Hessian (lower, row-major)
+  std::vector<double> scratch_;             ///< M = C H of add_hessian
   std::vector<std::pair<int, int>> pairs_;  ///< (v, w) local; -1 stands for T
   std::vector<int> pair_positions_;
   std::vector<std::pair<int, int>> pair_range_;  ///< per registered term: first pair, count

@@ -141,9 +141,8 @@ inline FullCollocationSlots build_full_collocation_slots(const FullCollocationMo
   const std::array<int, 3> position_components{kX, kY, kZ};
   for (int k = 0; k < n; ++k) {
     for (std::size_t e = 0; e < 6; ++e) {
-      s.attitude[static_cast<std::size_t>(k)][e] =
-          H.slot(Model::attitude_variable(k, tri[e].first),
-                 Model::attitude_variable(k, tri[e].second));
+      s.attitude[static_cast<std::size_t>(k)][e] = H.slot(
+          Model::attitude_variable(k, tri[e].first), Model::attitude_variable(k, tri[e].second));
     }
     if (obstacle_node[static_cast<std::size_t>(k)]) {
       for (std::size_t e = 0; e < 6; ++e) {

@@ -398,12 +398,12 @@ TEST(DenseKkt, FactorizationAndSolveDoNotAllocate) {
   std::vector<double> w(static_cast<std::size_t>(t.n));
   Eigen::VectorXd x = Eigen::VectorXd::Ones(t.n);
   int n = t.n, nz = static_cast<int>(t.a.size());
-  const long before = fqt::allocation_count();
+  const long before = fqt::heap_allocations();
   dk::ma27bd(&n, &nz, drv.irn.data(), drv.icn.data(), drv.a.data(), &la, drv.iw.data(), &liw,
              drv.ikeep.data(), &drv.nsteps, &drv.maxfrt, iw1.data(), drv.icntl, drv.cntl, info);
   dk::ma27cd(&n, drv.a.data(), &la, drv.iw.data(), &liw, w.data(), &drv.maxfrt, x.data(),
              iw1.data(), &drv.nsteps, drv.icntl, drv.cntl);
-  EXPECT_EQ(fqt::allocation_count() - before, 0);
+  EXPECT_EQ(fqt::heap_allocations() - before, 0);
   EXPECT_EQ(info[0], 0);
   EXPECT_LT(relative_residual(K, x, Eigen::VectorXd::Ones(t.n)), 1e-13);
 }

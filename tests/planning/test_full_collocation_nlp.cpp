@@ -13,7 +13,7 @@
 
 #include "flatquad/model/quadrotor_model.hpp"
 #include "flatquad/planning/full_collocation/full_collocation_nlp.hpp"
-#include "nlp_derivative_check.hpp"
+#include "derivative_check.hpp"
 #include "paper_scenarios.hpp"
 
 namespace flatquad {

@@ -1,0 +1,2 @@
+# trajectory/: the B-spline flat outputs in time and their piecewise-polynomial copy.
+flatquad_add_test(test_piecewise_polynomial_jet LABEL fast SOURCES test_piecewise_polynomial_jet.cpp)
