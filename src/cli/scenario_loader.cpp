@@ -45,6 +45,11 @@ std::string fmt_vec(const Eigen::VectorXd& v) {
 
 Eigen::Vector3d vec3(const YamlValue& v) { return v.numbers(3); }
 
+// An integer within one of the library's ranges (planning/limits.hpp).
+int integer_in(const YamlValue& v, const limits::IntegerRange& r) {
+  return static_cast<int>(v.integer(r.min, r.max));
+}
+
 // The library's list of accepted names, as choice() takes them.
 template <std::size_t N>
 std::vector<std::string> names(const std::array<const char*, N>& list) {
@@ -284,8 +289,7 @@ void load_cost(const YamlMap& m, PlanningProblem* p) {
     if (p->cost.effort_weights.sum() <= 0.0) wv.expected("at least one positive weight");
   }
   if (auto q = m.find("effort_quadrature_points")) {
-    p->cost.effort_quadrature_points = static_cast<int>(
-        q->integer(limits::kEffortQuadraturePoints.min, limits::kEffortQuadraturePoints.max));
+    p->cost.effort_quadrature_points = integer_in(*q, limits::kEffortQuadraturePoints);
   }
 }
 
@@ -408,11 +412,9 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
 
   if (auto s = m.find("spline")) {
     const YamlMap sm = s->map({"intervals", "order", "smoothness"});
-    p.spline.intervals = static_cast<int>(
-        sm.at("intervals").integer(limits::kSplineIntervals.min, limits::kSplineIntervals.max));
+    p.spline.intervals = integer_in(sm.at("intervals"), limits::kSplineIntervals);
     const YamlValue order = sm.at("order");
-    p.spline.order =
-        static_cast<int>(order.integer(limits::kSplineOrder.min, limits::kSplineOrder.max));
+    p.spline.order = integer_in(order, limits::kSplineOrder);
     const YamlValue smooth = sm.at("smoothness");
     const long long smoothness = smooth.integer(limits::kMinSplineSmoothness, kNoMax);
     if (smoothness >= p.spline.order) {
@@ -494,10 +496,7 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
         ig->fail("missing required key 'waypoints' (initial_guess.kind is waypoints)");
       }
     }
-    if (auto ms = gm.find("multi_start")) {
-      p.initial_guess.multi_start =
-          static_cast<int>(ms->integer(limits::kMultiStart.min, limits::kMultiStart.max));
-    }
+    if (auto ms = gm.find("multi_start")) p.initial_guess.multi_start = integer_in(*ms, limits::kMultiStart);
     if (auto seed = gm.find("seed")) {
       p.initial_guess.seed = static_cast<unsigned>(seed->integer(0, 4294967295LL));
     }
@@ -510,14 +509,10 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
     if (auto t = sm.find("tolerance")) p.solver.tolerance = t->positive();
     if (auto t = sm.find("constraint_tolerance")) p.solver.constraint_tolerance = t->positive();
     if (auto it = sm.find("max_iterations")) {
-      p.solver.max_iterations = static_cast<int>(
-          it->integer(limits::kSolverIterations.min, limits::kSolverIterations.max));
+      p.solver.max_iterations = integer_in(*it, limits::kSolverIterations);
     }
     if (auto t = sm.find("max_seconds")) p.solver.max_seconds = t->positive();
-    if (auto pl = sm.find("print_level")) {
-      p.solver.print_level =
-          static_cast<int>(pl->integer(limits::kPrintLevel.min, limits::kPrintLevel.max));
-    }
+    if (auto pl = sm.find("print_level")) p.solver.print_level = integer_in(*pl, limits::kPrintLevel);
     if (auto a = sm.find("nlopt_algorithm")) {
       p.solver.nlopt_algorithm = a->choice(names(nlp::kNloptAlgorithms));
     }
@@ -536,14 +531,10 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
     const YamlMap vm = vs->map({"points_per_interval", "refine", "max_refinements", "tolerance",
                                 "on_violation"});
     if (auto n = vm.find("points_per_interval")) {
-      p.verify.points_per_interval = static_cast<int>(
-          n->integer(limits::kPointsPerInterval.min, limits::kPointsPerInterval.max));
+      p.verify.points_per_interval = integer_in(*n, limits::kPointsPerInterval);
     }
     if (auto r = vm.find("refine")) p.verify.refine = r->boolean();
-    if (auto r = vm.find("max_refinements")) {
-      p.verify.max_refinements =
-          static_cast<int>(r->integer(limits::kMaxRefinements.min, limits::kMaxRefinements.max));
-    }
+    if (auto r = vm.find("max_refinements")) p.verify.max_refinements = integer_in(*r, limits::kMaxRefinements);
     if (auto t = vm.find("tolerance")) p.verify.tolerance = t->non_negative();
     if (auto o = vm.find("on_violation")) {
       p.verify.on_violation = o->choice({"fail", "warn"}) == "fail" ? OnViolation::kFail : OnViolation::kWarn;

@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include "flatquad/flatness/flatness_map.hpp"
+#include "flatquad/planning/flat/flat_method.hpp"
+#include "flatquad/planning/full_collocation/full_collocation_method.hpp"
 #include "flatquad/planning/planner.hpp"
 #include "paper_scenarios.hpp"
 #include "planning_test_helpers.hpp"
@@ -231,6 +233,63 @@ TEST(PaperSimulation1, WarmStartFromAPreviousPlanReachesItAgainFaster) {
   other.spline = SplineSpec{4, 8, 5};
   const PlanResult ignored = plan(other, o);
   EXPECT_EQ(ignored.status, PlanStatus::kVerified) << ignored.message;
+}
+
+// The warm start of a refined NLP carries the multipliers of the rows it shares with the last
+// one: the rows paired impose the same constraint (same name), for both methods.
+TEST(Refinement, MatchingRowsPairRowsThatImposeTheSame) {
+  PlanningProblem p = fqt::paper_simulation_1();
+  const PlannerOptions o;
+  {
+    const detail::FlatMethod method(p, o);
+    const std::vector<ConstraintFamily> families = constraint_families(p);
+    std::vector<ConstraintSite> first, more;
+    for (int f = 0; f < static_cast<int>(families.size()); ++f) {
+      first.push_back({f, -0.5});
+      more.push_back({f, -0.5});
+      more.push_back({f, 0.25});
+    }
+    const FlatPlanningNlp a(p, first), b(p, more);
+    const std::vector<int> rows = method.matching_rows(a, b);
+    ASSERT_EQ(static_cast<int>(rows.size()), b.num_constraints());
+    int matched = 0;
+    for (int i = 0; i < b.num_constraints(); ++i) {
+      if (rows[static_cast<std::size_t>(i)] < 0) continue;
+      ++matched;
+      EXPECT_EQ(a.constraint_name(rows[static_cast<std::size_t>(i)]), b.constraint_name(i));
+    }
+    EXPECT_EQ(matched, a.num_constraints());
+  }
+  {
+    p.method = PlanningMethod::kFullCollocation;
+    const detail::FullCollocationMethod method(p, o);
+    const FullCollocationNlp a(p), b(p, 0, {FullCollocationSite{0, -1, 0.1}});
+    const std::vector<int> rows = method.matching_rows(a, b);
+    int matched = 0;
+    for (int i = 0; i < b.num_constraints(); ++i) {
+      if (rows[static_cast<std::size_t>(i)] < 0) continue;
+      ++matched;
+      EXPECT_EQ(a.constraint_name(rows[static_cast<std::size_t>(i)]), b.constraint_name(i));
+    }
+    EXPECT_EQ(matched, a.num_constraints());
+    EXPECT_EQ(b.num_constraints(), a.num_constraints() + 1);
+  }
+}
+
+// With multipliers in the warm start both methods reach the optimum of the primal warm start.
+TEST(Refinement, MultiplierWarmStartsReachTheSameVerifiedPlan) {
+  for (PlanningMethod m : {PlanningMethod::kFlat, PlanningMethod::kFullCollocation}) {
+    PlanningProblem p = fqt::paper_simulation_1();
+    p.method = m;
+    PlannerOptions o = PlannerOptions::every_row();
+    const PlanResult primal = plan(p, o);
+    o.warm_start_multipliers = true;
+    const PlanResult dual = plan(p, o);
+    ASSERT_EQ(primal.status, PlanStatus::kVerified) << primal.message;
+    ASSERT_EQ(dual.status, PlanStatus::kVerified) << dual.message;
+    EXPECT_GT(dual.solves, 1) << to_string(m);  // a refinement re-solve took the multipliers
+    EXPECT_NEAR(dual.objective, primal.objective, 1e-3 * primal.objective) << to_string(m);
+  }
 }
 
 TEST(PlannerFailures, IterationLimitIsASolverFailureInIpoptsWords) {

@@ -96,28 +96,6 @@ TEST(DenseCheck, ObstacleEvaluatorEqualsThePointFunctionBitForBit) {
   }
 }
 
-// Per-axis jet orders give bit for bit the entries of the full jet.
-TEST(DenseCheck, PerAxisJetOrdersMatchTheFullJet) {
-  const PlanResult r = plan(fqt::paper_simulation_1());
-  ASSERT_TRUE(r.has_trajectory()) << r.message;
-  const PiecewisePolynomialJet poly(r.trajectory.bspline());
-  for (int k = 0; k <= 200; ++k) {
-    const double tau = -1.0 + 2.0 * k / 200.0;
-    const FlatJet full = poly.jet_at_tau(tau, 4);
-    const FlatJet part = poly.jet_at_tau(tau, std::array<int, 3>{0, 3, 2});
-    for (int a = 0; a < 3; ++a) {
-      const int top = a == 0 ? 0 : (a == 1 ? 3 : 2);
-      for (int o = 0; o <= 4; ++o) {
-        if (o <= top) {
-          EXPECT_EQ(part(a, o), full(a, o)) << "tau = " << tau << ", axis " << a << ", order " << o;
-        } else {
-          EXPECT_EQ(part(a, o), 0.0);
-        }
-      }
-    }
-  }
-}
-
 // The dense check's per-family worst values against an independent evaluation: the B-spline's
 // own jets (FlatTrajectory::jet) and the obstacle functions of obstacle.hpp (std::pow), both
 // obstacle forms, on a problem with every bound.

@@ -6,12 +6,12 @@ if(TARGET flatquad::ipopt)
     LIBS flatquad::ipopt)
 endif()
 
-find_program(FLATQUAD_PYTHON3 python3 HINTS /usr/bin)
-if(NOT FLATQUAD_PYTHON3)
-  message(WARNING "flatquad: python3 not found; repository_rules is not registered "
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME repository_rules COMMAND Python3::Interpreter
+    ${PROJECT_SOURCE_DIR}/scripts/check_tree.py ${PROJECT_SOURCE_DIR})
+  set_tests_properties(repository_rules PROPERTIES LABELS fast TIMEOUT 120)
+else()
+  message(WARNING "flatquad: no Python 3; repository_rules is not registered "
                   "(scripts/install-deps.sh installs it)")
-  return()
 endif()
-add_test(NAME repository_rules
-  COMMAND ${FLATQUAD_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_tree.py ${PROJECT_SOURCE_DIR})
-set_tests_properties(repository_rules PROPERTIES LABELS fast TIMEOUT 120)

@@ -37,38 +37,26 @@ inline void validate_planning_problem(const PlanningProblem& p) {
   auto in = [](const limits::IntegerRange& r) {
     return "[" + std::to_string(r.min) + ", " + std::to_string(r.max) + "]";
   };
+  auto require_in = [&in](const limits::IntegerRange& r, long long value, const std::string& what,
+                          const std::string& why = "") {
+    require(r.contains(value), what + ": expected an integer in " + in(r) + why + ", got " +
+                                   std::to_string(value));
+  };
   p.vehicle.validate();
   require(std::isfinite(p.t0), "t0: expected a finite start time");
-  require(limits::kSplineOrder.contains(p.spline.order),
-          "spline order: expected an integer in " + in(limits::kSplineOrder) +
-              " (snap must exist), got " + std::to_string(p.spline.order));
-  require(p.spline.smoothness >= limits::kMinSplineSmoothness &&
-              p.spline.smoothness < p.spline.order,
-          "spline smoothness: expected an integer in [" +
-              std::to_string(limits::kMinSplineSmoothness) +
-              ", order - 1] (attitude and body rates continuous), got " +
-              std::to_string(p.spline.smoothness));
-  require(limits::kSplineIntervals.contains(p.spline.intervals),
-          "spline intervals: expected an integer in " + in(limits::kSplineIntervals) + ", got " +
-              std::to_string(p.spline.intervals));
-  const long long nc = KnotVector::control_point_count(p.spline.intervals, p.spline.order,
-                                                       p.spline.smoothness);
-  require(limits::kControlPoints.contains(nc),
-          "spline: expected " + in(limits::kControlPoints) +
-              " control points per axis N (r - s) + s, got " + std::to_string(nc));
-  const long long min_points = limits::min_collocation_points(p.spline.intervals);
-  require(p.collocation.points >= min_points &&
-              p.collocation.points <= limits::kMaxCollocationPoints,
-          "collocation points: expected an integer in [" + std::to_string(min_points) + ", " +
-              std::to_string(limits::kMaxCollocationPoints) + "], got " +
-              std::to_string(p.collocation.points));
-  require(limits::kPointsPerInterval.contains(p.verify.points_per_interval),
-          "verify points_per_interval: expected an integer in " +
-              in(limits::kPointsPerInterval) + ", got " +
-              std::to_string(p.verify.points_per_interval));
-  require(limits::kMaxRefinements.contains(p.verify.max_refinements),
-          "verify max_refinements: expected an integer in " + in(limits::kMaxRefinements) +
-              ", got " + std::to_string(p.verify.max_refinements));
+  require_in(limits::kSplineOrder, p.spline.order, "spline order", " (snap must exist)");
+  require_in({limits::kMinSplineSmoothness, p.spline.order - 1}, p.spline.smoothness,
+             "spline smoothness", " (attitude and body rates continuous)");
+  require_in(limits::kSplineIntervals, p.spline.intervals, "spline intervals");
+  require_in(limits::kControlPoints,
+             KnotVector::control_point_count(p.spline.intervals, p.spline.order,
+                                             p.spline.smoothness),
+             "spline control points per axis N (r - s) + s");
+  require_in({limits::min_collocation_points(p.spline.intervals), limits::kMaxCollocationPoints},
+             p.collocation.points, "collocation points");
+  require_in(limits::kPointsPerInterval, p.verify.points_per_interval,
+             "verify points_per_interval");
+  require_in(limits::kMaxRefinements, p.verify.max_refinements, "verify max_refinements");
   require(std::isfinite(p.verify.tolerance) && p.verify.tolerance >= 0.0,
           "verify tolerance: expected a finite number >= 0");
   require(p.horizon.duration > 0.0 && p.horizon.duration <= limits::kMaxHorizon,
@@ -80,21 +68,15 @@ inline void validate_planning_problem(const PlanningProblem& p) {
             "horizon: expected 0 < min <= initial <= max <= 1e5 s");
   }
   if (p.cost.kind == CostKind::kMinEffort) {
-    require(limits::kEffortQuadraturePoints.contains(p.cost.effort_quadrature_points),
-            "effort quadrature points: expected an integer in " +
-                in(limits::kEffortQuadraturePoints) + ", got " +
-                std::to_string(p.cost.effort_quadrature_points));
+    require_in(limits::kEffortQuadraturePoints, p.cost.effort_quadrature_points,
+               "effort quadrature points");
   }
-  require(limits::kMultiStart.contains(p.initial_guess.multi_start),
-          "initial_guess multi_start: expected an integer in " + in(limits::kMultiStart) +
-              ", got " + std::to_string(p.initial_guess.multi_start));
+  require_in(limits::kMultiStart, p.initial_guess.multi_start, "initial_guess multi_start");
   require(p.initial_guess.waypoints.size() <= limits::kMaxWaypoints,
           "initial_guess waypoints: expected at most " + std::to_string(limits::kMaxWaypoints));
   require(p.obstacles.size() <= limits::kMaxObstacles,
           "obstacles: expected at most " + std::to_string(limits::kMaxObstacles));
-  require(limits::kSolverIterations.contains(p.solver.max_iterations),
-          "solver max_iterations: expected an integer in " + in(limits::kSolverIterations) +
-              ", got " + std::to_string(p.solver.max_iterations));
+  require_in(limits::kSolverIterations, p.solver.max_iterations, "solver max_iterations");
   require(limits::jacobian_nonzeros(p) <= limits::kMaxJacobianNonzeros,
           "the NLP is too large: about " + std::to_string(limits::jacobian_nonzeros(p)) +
               " Jacobian nonzeros (limit 2e7)");

@@ -12,7 +12,8 @@
 //   add_clearance(trajectory, check)           the clearance report, for the plan returned
 //   refine(nlp, x, trajectory, check, note)    the next NLP after a failed check, or null with
 //                                              the reason in *note
-//   warm_start(from, solve, to)                the warm start of the next NLP
+//   matching_rows(from, to)                    for each row of the next NLP, the row of the last
+//                                              that imposes the same, or -1 (warm starts)
 //   describe(nlp, x or null, result)           horizon, collocation times, row sites
 //   refinement_detail(nlp)                     words after "N refinement(s)" in the message
 //
@@ -80,6 +81,29 @@ std::vector<PlanStart> plan_starts(const Method& method, const PlanningProblem& 
     starts.push_back({"detour " + std::to_string(i + 1), polyline_path(problem, detours[i])});
   }
   return starts;
+}
+
+/// The warm start of the NLP `to` from the solution `result` of `from`: x, the bound
+/// multipliers, and the multipliers of the rows both impose (Method::matching_rows).
+template <class Method, class Nlp>
+nlp::WarmStart warm_start(const Method& method, const Nlp& from, const nlp::SolveResult& result,
+                          const Nlp& to) {
+  nlp::WarmStart w;
+  w.x = result.x;
+  if (result.multipliers.size() != from.num_constraints() ||
+      result.lower_bound_multipliers.size() != from.num_variables()) {
+    return w;
+  }
+  const std::vector<int> rows = method.matching_rows(from, to);
+  w.constraint_multipliers = Eigen::VectorXd::Zero(to.num_constraints());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (rows[i] >= 0) {
+      w.constraint_multipliers[static_cast<Eigen::Index>(i)] = result.multipliers[rows[i]];
+    }
+  }
+  w.lower_bound_multipliers = result.lower_bound_multipliers;
+  w.upper_bound_multipliers = result.upper_bound_multipliers;
+  return w;
 }
 
 /// One start with its refinements.
@@ -153,7 +177,7 @@ StartOutcome<typename Method::Nlp> run_start(const Method& method, const PlanSta
       out.setup_seconds += seconds_since(t_setup);
       return out;
     }
-    warm = method.warm_start(*out.nlp, result, *refined);
+    warm = warm_start(method, *out.nlp, result, *refined);
     if (!options.warm_start_multipliers) {
       warm.constraint_multipliers.resize(0);
       warm.lower_bound_multipliers.resize(0);

@@ -21,19 +21,12 @@
 #include <Eigen/Core>
 
 #include "flatquad/geometry/superellipsoid.hpp"
-#include "flatquad/nlp/problem.hpp"
 #include "flatquad/planning/clearance.hpp"
 #include "flatquad/planning/constraint_set.hpp"
-#include "flatquad/planning/detail/plan_driver.hpp"
+#include "flatquad/planning/detail/plan_driver.hpp"  // the policy interface and its types
 #include "flatquad/planning/flat/flat_planning_nlp.hpp"
-#include "flatquad/planning/initial_guess.hpp"
-#include "flatquad/planning/plan_result.hpp"
-#include "flatquad/planning/planner_options.hpp"
-#include "flatquad/planning/planning_problem.hpp"
-#include "flatquad/planning/verification.hpp"
 #include "flatquad/spline/collocation.hpp"
 #include "flatquad/spline/knot_vector.hpp"
-#include "flatquad/trajectory/flat_trajectory.hpp"
 #include "flatquad/trajectory/piecewise_polynomial_jet.hpp"
 
 namespace flatquad::detail {
@@ -144,18 +137,12 @@ class FlatMethod {
     return refined;
   }
 
-  /// x, and the multipliers of the rows both NLPs have (matched by site).
-  nlp::WarmStart warm_start(const Nlp& from, const nlp::SolveResult& result, const Nlp& to) const {
-    nlp::WarmStart w;
-    w.x = result.x;
-    if (result.multipliers.size() != from.num_constraints() ||
-        result.lower_bound_multipliers.size() != from.num_variables()) {
-      return w;
-    }
-    const int m = to.num_constraints();
-    w.constraint_multipliers = Eigen::VectorXd::Zero(m);
+  /// For each row of `to`, the row of `from` that imposes the same (boundary rows by position,
+  /// inequality rows by site), or -1.
+  std::vector<int> matching_rows(const Nlp& from, const Nlp& to) const {
+    std::vector<int> rows(static_cast<std::size_t>(to.num_constraints()), -1);
     for (int i = 0; i < to.num_boundary_rows() && i < from.num_boundary_rows(); ++i) {
-      w.constraint_multipliers[i] = result.multipliers[i];
+      rows[static_cast<std::size_t>(i)] = i;
     }
     std::map<ConstraintSite, int> old_rows;
     for (std::size_t k = 0; k < from.sites().size(); ++k) {
@@ -164,13 +151,10 @@ class FlatMethod {
     for (std::size_t k = 0; k < to.sites().size(); ++k) {
       const auto it = old_rows.find(to.sites()[k]);
       if (it != old_rows.end()) {
-        w.constraint_multipliers[to.row_of_site(static_cast<int>(k))] =
-            result.multipliers[it->second];
+        rows[static_cast<std::size_t>(to.row_of_site(static_cast<int>(k)))] = it->second;
       }
     }
-    w.lower_bound_multipliers = result.lower_bound_multipliers;
-    w.upper_bound_multipliers = result.upper_bound_multipliers;
-    return w;
+    return rows;
   }
 
   /// Horizon, the final collocation points (initial ones and every row's time) and row sites.

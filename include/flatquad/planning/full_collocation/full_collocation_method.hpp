@@ -30,21 +30,13 @@
 
 #include <Eigen/Core>
 
-#include "flatquad/core/error.hpp"
 #include "flatquad/flatness/flat_jet.hpp"
 #include "flatquad/geometry/superellipsoid.hpp"
-#include "flatquad/nlp/problem.hpp"
 #include "flatquad/planning/clearance.hpp"
 #include "flatquad/planning/constraint_set.hpp"
-#include "flatquad/planning/detail/plan_driver.hpp"
+#include "flatquad/planning/detail/plan_driver.hpp"  // the policy interface and its types
 #include "flatquad/planning/full_collocation/full_collocation_nlp.hpp"
-#include "flatquad/planning/initial_guess.hpp"
-#include "flatquad/planning/plan_result.hpp"
-#include "flatquad/planning/planner_options.hpp"
-#include "flatquad/planning/planning_problem.hpp"
-#include "flatquad/planning/verification.hpp"
 #include "flatquad/spline/knot_vector.hpp"
-#include "flatquad/trajectory/flat_trajectory.hpp"
 
 namespace flatquad::detail {
 
@@ -171,27 +163,17 @@ class FullCollocationMethod {
     return refined;
   }
 
-  /// x, and the multipliers of the rows both NLPs have (matched by what the row imposes).
-  nlp::WarmStart warm_start(const Nlp& from, const nlp::SolveResult& result, const Nlp& to) const {
-    nlp::WarmStart w;
-    w.x = result.x;
-    if (result.multipliers.size() != from.num_constraints() ||
-        result.lower_bound_multipliers.size() != from.num_variables()) {
-      return w;
-    }
+  /// For each row of `to`, the row of `from` that imposes the same, or -1.
+  std::vector<int> matching_rows(const Nlp& from, const Nlp& to) const {
     const std::vector<RowKey> from_keys = row_keys(from), to_keys = row_keys(to);
     std::map<RowKey, int> old_rows;
     for (std::size_t i = 0; i < from_keys.size(); ++i) old_rows[from_keys[i]] = static_cast<int>(i);
-    w.constraint_multipliers = Eigen::VectorXd::Zero(to.num_constraints());
+    std::vector<int> rows(to_keys.size(), -1);
     for (std::size_t i = 0; i < to_keys.size(); ++i) {
       const auto it = old_rows.find(to_keys[i]);
-      if (it != old_rows.end()) {
-        w.constraint_multipliers[static_cast<Eigen::Index>(i)] = result.multipliers[it->second];
-      }
+      if (it != old_rows.end()) rows[i] = it->second;
     }
-    w.lower_bound_multipliers = result.lower_bound_multipliers;
-    w.upper_bound_multipliers = result.upper_bound_multipliers;
-    return w;
+    return rows;
   }
 
   /// Horizon and the node times.
