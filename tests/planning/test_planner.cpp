@@ -235,6 +235,18 @@ TEST(PaperSimulation1, WarmStartFromAPreviousPlanReachesItAgainFaster) {
   EXPECT_EQ(ignored.status, PlanStatus::kVerified) << ignored.message;
 }
 
+// The rows of b that `rows` pairs with rows of a, each checked to impose the same constraint.
+int paired_rows(const nlp::Problem& a, const nlp::Problem& b, const std::vector<int>& rows) {
+  EXPECT_EQ(static_cast<int>(rows.size()), b.num_constraints());
+  int paired = 0;
+  for (int i = 0; i < b.num_constraints(); ++i) {
+    if (rows[static_cast<std::size_t>(i)] < 0) continue;
+    ++paired;
+    EXPECT_EQ(a.constraint_name(rows[static_cast<std::size_t>(i)]), b.constraint_name(i));
+  }
+  return paired;
+}
+
 // The warm start of a refined NLP carries the multipliers of the rows it shares with the last
 // one: the rows paired impose the same constraint (same name), for both methods.
 TEST(Refinement, MatchingRowsPairRowsThatImposeTheSame) {
@@ -250,28 +262,13 @@ TEST(Refinement, MatchingRowsPairRowsThatImposeTheSame) {
       more.push_back({f, 0.25});
     }
     const FlatPlanningNlp a(p, first), b(p, more);
-    const std::vector<int> rows = method.matching_rows(a, b);
-    ASSERT_EQ(static_cast<int>(rows.size()), b.num_constraints());
-    int matched = 0;
-    for (int i = 0; i < b.num_constraints(); ++i) {
-      if (rows[static_cast<std::size_t>(i)] < 0) continue;
-      ++matched;
-      EXPECT_EQ(a.constraint_name(rows[static_cast<std::size_t>(i)]), b.constraint_name(i));
-    }
-    EXPECT_EQ(matched, a.num_constraints());
+    EXPECT_EQ(paired_rows(a, b, method.matching_rows(a, b)), a.num_constraints());
   }
   {
     p.method = PlanningMethod::kFullCollocation;
     const detail::FullCollocationMethod method(p, o);
     const FullCollocationNlp a(p), b(p, 0, {FullCollocationSite{0, -1, 0.1}});
-    const std::vector<int> rows = method.matching_rows(a, b);
-    int matched = 0;
-    for (int i = 0; i < b.num_constraints(); ++i) {
-      if (rows[static_cast<std::size_t>(i)] < 0) continue;
-      ++matched;
-      EXPECT_EQ(a.constraint_name(rows[static_cast<std::size_t>(i)]), b.constraint_name(i));
-    }
-    EXPECT_EQ(matched, a.num_constraints());
+    EXPECT_EQ(paired_rows(a, b, method.matching_rows(a, b)), a.num_constraints());
     EXPECT_EQ(b.num_constraints(), a.num_constraints() + 1);
   }
 }
