@@ -5,8 +5,8 @@
      may include (ROOMS below; a room's detail/ folder belongs to the room).
   2. Deprecated forwarding headers are not included by anything in the repository.
   3. No header is 600 lines or longer.
-  4. Every ERRATA citation names an item of docs/errata.md (1..N) or a section (1..3), and every
-     file that cites one points at docs/errata.md.
+  4. Every ERRATA citation names an item of docs/errata.md (1..N) or a section (1..3), every
+     file that cites one points at docs/errata.md, and every test docs/errata.md names exists.
   5. Nothing refers to a file outside the repository.
 
 Run from anywhere: scripts/check_tree.py [repository root]. CTest runs it (test repository_rules).
@@ -125,6 +125,14 @@ def main():
             for m in OUTSIDE.finditer(text):
                 line = text.count("\n", 0, m.start()) + 1
                 errors.append(f"{rel}:{line}: refers to '{m.group(0)}', outside the repository")
+
+    # 4b: the tests docs/errata.md names exist
+    test_sources = "\n".join(text_of(p) or "" for p in files
+                             if p.suffix == ".cpp" and (root / "tests") in p.parents)
+    errata = (root / "docs" / "errata.md").read_text(encoding="utf-8")
+    for suite, name in sorted(set(re.findall(r"`([A-Z][A-Za-z0-9]*)\.([A-Z][A-Za-z0-9]*)`", errata))):
+        if not re.search(r"TEST(?:_F|_P)?\(\s*" + suite + r"\s*,\s*" + name + r"\s*\)", test_sources):
+            errors.append(f"docs/errata.md: names the test {suite}.{name}, which does not exist")
 
     for e in errors:
         print(e)
