@@ -5,7 +5,7 @@
 # error of 4 m/s^2 that no controller can undo at once (the attitude cannot jump); after the hover
 # each controller starts the mission from where the disturbance left it.
 #
-# The paper's Simulation 1 (Abadi et al. 2019, Sec. 7.1), exactly as printed.
+# Simulation 1 of Abadi et al. 2019, Sec. 7.1, as printed:
 #
 # Planning: the AR-Drone from rest at (0, 0, 0) to rest at (5, 11, 0) in 5 s, minimum jerk (21)
 # (read as the third derivative, ERRATA item 26), boxes (100)-(104), the three blocks (105)-(107)
@@ -26,9 +26,8 @@
 # (ERRATA item 22); beta = 1 here, written explicitly. The true arm length is 40 % longer than
 # the nominal one the controllers know (arm_length_error = alpha). FB and FF run too, for
 # comparison, and FB and FF with the disturbance observer (fb_dob, ff_dob, track.observer at its
-# defaults; docs/controllers.md). As the paper, the vehicle is at rest and level at t = 0 while
-# the disturbance already pushes it with 4 m/s^2: scenarios/paper-sim1-hover.yaml is the same
-# flight after a hover in the same disturbance.
+# defaults; docs/controllers.md).
+# ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
 name: paper-simulation-1-hover
 vehicle: {mass: 0.5, inertia: [0.002, 0.002, 0.004], arm_length: 0.2, gravity: 9.81}
 plan:

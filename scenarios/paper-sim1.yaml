@@ -22,6 +22,7 @@
 # defaults; docs/controllers.md). As the paper, the vehicle is at rest and level at t = 0 while
 # the disturbance already pushes it with 4 m/s^2: scenarios/paper-sim1-hover.yaml is the same
 # flight after a hover in the same disturbance.
+# ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
 name: paper-simulation-1
 vehicle: {mass: 0.5, inertia: [0.002, 0.002, 0.004], arm_length: 0.2, gravity: 9.81}
 plan:

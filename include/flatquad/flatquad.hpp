@@ -12,7 +12,7 @@
 //   flatquad/simulation/disturbance_expression.hpp  flatquad::muparser
 #pragma once
 
-#include "flatquad/autodiff/dual2.hpp"
+#include "flatquad/detail/autodiff/dual2.hpp"
 #include "flatquad/control/controller_options.hpp"
 #include "flatquad/control/flatness_controllers.hpp"
 #include "flatquad/control/gains.hpp"
@@ -24,8 +24,9 @@
 #include "flatquad/flatness/flat_jet.hpp"
 #include "flatquad/flatness/flatness_map.hpp"
 #include "flatquad/model/quadrotor_model.hpp"
-#include "flatquad/planning/flat_trajectory.hpp"
-#include "flatquad/planning/obstacle.hpp"
+#include "flatquad/trajectory/flat_trajectory.hpp"
+#include "flatquad/geometry/distance.hpp"
+#include "flatquad/geometry/superellipsoid.hpp"
 #include "flatquad/planning/plan_result.hpp"
 #include "flatquad/planning/planning_problem.hpp"
 #include "flatquad/spline/bspline.hpp"

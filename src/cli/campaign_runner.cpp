@@ -89,7 +89,7 @@ void fill_plan(std::vector<std::string>& row, std::size_t at, const PlanResult& 
   if (usable) {
     row[at + 2] = format_number(r.objective);
     row[at + 3] = format_number(r.horizon);
-    if (r.has_trajectory) row[at + 6] = format_number(r.verification.min_obstacle_clearance);
+    if (r.has_trajectory()) row[at + 6] = format_number(r.verification.min_obstacle_clearance);
   }
   row[at + 4] = std::to_string(r.total_iterations);
   row[at + 5] = std::to_string(r.solves);
@@ -221,14 +221,18 @@ std::optional<FlatTrajectory> plan_reference(const CampaignSpec& spec, std::stri
     return std::nullopt;
   }
   const bool usable = r.status == PlanStatus::kVerified || r.status == PlanStatus::kUnverified;
-  if (!usable || !r.has_trajectory) {
+  if (!usable || !r.has_trajectory()) {
     *why = plan_failure_reason(r);
+    return std::nullopt;
+  }
+  if (!r.trajectory.is_bspline()) {
+    *why = "the reference must be a B-spline plan (method flat) to be tracked";
     return std::nullopt;
   }
   *why = std::string(to_string(r.status)) + ", J = " + format_short(r.objective) + ", " +
          std::to_string(r.total_iterations) + " iterations in " + std::to_string(r.solves) +
          (r.solves == 1 ? " solve" : " solves");
-  return r.trajectory;
+  return r.trajectory.bspline();
 }
 
 bool row_failed(const CampaignSpec& spec, const std::vector<std::string>& row) {
@@ -287,7 +291,7 @@ std::vector<std::string> execute_run(const RunContext& context, long long index)
           fill_plan(row, cell, r);
           const bool usable =
               r.status == PlanStatus::kVerified || r.status == PlanStatus::kUnverified;
-          if (k == 0 && usable && r.has_trajectory) planned = r.trajectory;
+          if (k == 0 && usable && r.trajectory.is_bspline()) planned = r.trajectory.bspline();
         }
         const FlatTrajectory* reference = nullptr;
         if (spec.mode == Mode::kTrack && context.reference) reference = &*context.reference;

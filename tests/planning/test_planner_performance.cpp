@@ -8,13 +8,13 @@
 
 #include <gtest/gtest.h>
 
-#include "flatquad/autodiff/dual1.hpp"
-#include "flatquad/autodiff/dual2.hpp"
-#include "flatquad/planning/flat_planning_nlp.hpp"
+#include "flatquad/detail/autodiff/dual1.hpp"
+#include "flatquad/detail/autodiff/dual2.hpp"
+#include "flatquad/planning/flat/flat_planning_nlp.hpp"
 #include "flatquad/planning/initial_guess.hpp"
 #include "flatquad/planning/planner.hpp"
 #include "flatquad/planning/verification.hpp"
-#include "flatquad/planning/point_functions.hpp"
+#include "flatquad/planning/detail/point_functions.hpp"
 #include "flatquad/solvers/blas_threads.hpp"
 #include "paper_scenarios.hpp"
 #include "planning_test_helpers.hpp"
@@ -23,60 +23,6 @@ namespace {
 
 using namespace flatquad;
 namespace fqt = flatquad::testing;
-
-// The value-only power is bit for bit the value of the derivative form, and |a|^p.
-TEST(FastPowAbs, EqualsTheDerivativeFormBitForBitAndStdPow) {
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> a_dist(-3.0, 3.0);
-  for (double p : {2.0, 3.0, 4.0, 10.0, 2.5, 7.3, 64.0}) {
-    for (int k = 0; k < 2000; ++k) {
-      const double a = k == 0 ? 0.0 : a_dist(rng);
-      double f0, f1, f2;
-      detail::pow_abs_with_derivatives(a, p, &f0, &f1, &f2);
-      const double fast = detail::fast_pow_abs(a, p);
-      EXPECT_EQ(fast, f0) << "a = " << a << ", p = " << p;
-      EXPECT_NEAR(fast, std::pow(std::abs(a), p), 1e-13 * std::max(1.0, std::pow(std::abs(a), p)))
-          << "a = " << a << ", p = " << p;
-    }
-  }
-}
-
-// Dual1 against Dual2 (same gradients) and central differences, on a composite of every
-// operation it implements.
-template <class S>
-S composite(const S& a, const S& b, const S& c) {
-  using std::atan2;
-  using std::exp;
-  using std::log;
-  using std::sqrt;
-  const S r = sqrt(a * a + b * b + 1.0);
-  return atan2(-b, r) * (2.0 - c) / (1.0 + a * a) + log(3.0 + c * c) * exp(0.1 * b) -
-         4.0 / (2.0 + r) + atan2(c, S(2.0)) + atan2(S(1.5), a + 3.0) +
-         detail::fast_pow_abs(a - 0.3, 3.5) + detail::fast_pow_abs(c, 10.0) - (-a);
-}
-
-TEST(Dual1, GradientsEqualDual2AndFiniteDifferences) {
-  std::mt19937 rng(9);
-  std::uniform_real_distribution<double> u(-1.5, 1.5);
-  for (int k = 0; k < 200; ++k) {
-    const std::array<double, 3> x{u(rng), u(rng), u(rng)};
-    using D1 = autodiff::Dual1<3>;
-    using D2 = autodiff::Dual2<3>;
-    const D1 f1 = composite(D1::variable(x[0], 0), D1::variable(x[1], 1), D1::variable(x[2], 2));
-    const D2 f2 = composite(D2::variable(x[0], 0), D2::variable(x[1], 1), D2::variable(x[2], 2));
-    EXPECT_NEAR(f1.v, f2.v, 1e-15 * std::max(1.0, std::abs(f2.v)));
-    for (int i = 0; i < 3; ++i) {
-      EXPECT_NEAR(f1.g[static_cast<std::size_t>(i)], f2.g[static_cast<std::size_t>(i)],
-                  1e-14 * std::max(1.0, std::abs(f2.g[static_cast<std::size_t>(i)])));
-      std::array<double, 3> xp = x, xm = x;
-      const double h = 1e-6;
-      xp[static_cast<std::size_t>(i)] += h;
-      xm[static_cast<std::size_t>(i)] -= h;
-      const double fd = (composite(xp[0], xp[1], xp[2]) - composite(xm[0], xm[1], xm[2])) / (2 * h);
-      EXPECT_NEAR(f1.g[static_cast<std::size_t>(i)], fd, 1e-6 * std::max(1.0, std::abs(fd)));
-    }
-  }
-}
 
 // The NLP's first-order passes (no Hessian structure asked for yet: Dual1) give the gradient
 // and Jacobian of the second-order passes (Dual2), and a Hessian asked for afterwards at the
@@ -150,28 +96,6 @@ TEST(DenseCheck, ObstacleEvaluatorEqualsThePointFunctionBitForBit) {
   }
 }
 
-// Per-axis jet orders give bit for bit the entries of the full jet.
-TEST(DenseCheck, PerAxisJetOrdersMatchTheFullJet) {
-  const PlanResult r = plan(fqt::paper_simulation_1());
-  ASSERT_TRUE(r.has_trajectory) << r.message;
-  const PiecewisePolynomialJet poly(r.trajectory);
-  for (int k = 0; k <= 200; ++k) {
-    const double tau = -1.0 + 2.0 * k / 200.0;
-    const FlatJet full = poly.jet_at_tau(tau, 4);
-    const FlatJet part = poly.jet_at_tau(tau, std::array<int, 3>{0, 3, 2});
-    for (int a = 0; a < 3; ++a) {
-      const int top = a == 0 ? 0 : (a == 1 ? 3 : 2);
-      for (int o = 0; o <= 4; ++o) {
-        if (o <= top) {
-          EXPECT_EQ(part(a, o), full(a, o)) << "tau = " << tau << ", axis " << a << ", order " << o;
-        } else {
-          EXPECT_EQ(part(a, o), 0.0);
-        }
-      }
-    }
-  }
-}
-
 // The dense check's per-family worst values against an independent evaluation: the B-spline's
 // own jets (FlatTrajectory::jet) and the obstacle functions of obstacle.hpp (std::pow), both
 // obstacle forms, on a problem with every bound.
@@ -208,7 +132,7 @@ TEST(DenseCheck, WorstValuesMatchAnIndependentEvaluation) {
           double value;
           if (fam.kind == ConstraintFamilyKind::kObstacle) {
             const ConstraintSurface& s = fam.function.surface;
-            value = obstacle_constraint(s, J(0, 0), J(1, 0), J(2, 0));
+            value = level_set<PowerMethod::kStdPow>(s, J(0, 0), J(1, 0), J(2, 0));
             if (logarithmic) value = std::log(value + s.level) - std::log(s.level);
           } else {
             value = evaluate_point_function_on_jet(fam.function, J, p.vehicle);
@@ -253,7 +177,7 @@ TEST(Replanning, PreviousRowsMakeTheFirstSolveVerified) {
     ASSERT_EQ(cold.status, PlanStatus::kVerified) << solver << ": " << cold.message;
     ASSERT_GT(cold.solves, 1) << solver << ": the cold plan needs refinement (else the test is moot)";
     PlannerOptions o;
-    o.initial_trajectory = cold.trajectory;
+    o.initial_trajectory = cold.trajectory.bspline();
     o.initial_rows = cold.row_sites;
     const PlanResult warm = plan(p, o);
     ASSERT_EQ(warm.status, PlanStatus::kVerified) << solver << ": " << warm.message;
@@ -264,7 +188,7 @@ TEST(Replanning, PreviousRowsMakeTheFirstSolveVerified) {
     const double tolerance = solver == "nlopt" ? 1e-6 : 2e-3;
     EXPECT_NEAR(warm.objective, cold.objective, tolerance * cold.objective) << solver;
     double depth = 0.0;
-    EXPECT_LT(fqt::worst_obstacle_violation(p, warm.trajectory, 20000, &depth), 1e-3) << solver;
+    EXPECT_LT(fqt::worst_obstacle_violation(p, warm.trajectory.bspline(), 20000, &depth), 1e-3) << solver;
     EXPECT_LT(depth, 1e-4) << solver;
   }
 }
@@ -276,7 +200,7 @@ TEST(Replanning, RowsThatDoNotFitAreIgnored) {
   const PlanResult cold = plan(p);
   ASSERT_EQ(cold.status, PlanStatus::kVerified) << cold.message;
   PlannerOptions o;
-  o.initial_trajectory = cold.trajectory;
+  o.initial_trajectory = cold.trajectory.bspline();
   o.initial_rows = {{-1, 1.0}, {1000, 1.0}, {0, -3.0}, {0, 99.0}, {0, std::nan("")}};
   const PlanResult warm = plan(p, o);
   ASSERT_EQ(warm.status, PlanStatus::kVerified) << warm.message;

@@ -1,6 +1,6 @@
 // The flatness-based tracking controllers as functors: the paper's four, FB (exact feedback
 // linearization, (42)-(54)), FF (exact feedforward linearization, (55)-(61)), and their robust
-// versions RFB (89)-(91) and RFF (92)-(99), with the corrections of ERRATA items 1-28 and section 3;
+// versions RFB (89)-(91) and RFF (92)-(99), with the corrections of ERRATA sections 1-3;
 // and FB and FF with the disturbance observer (fb_dob, ff_dob, disturbance_observer.hpp).
 // docs/controllers.md states every law with its equation numbers.
 //
@@ -22,6 +22,7 @@
 // Invariants checked at every step (domain guards, ERRATA item 24): g + vbar3 > 0 (g + v3 - w_z
 // with the observer), |theta| and |phi| below the attitude limit, finite values, u1 > 0. Steps
 // are noexcept and allocate nothing.
+// ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
 #pragma once
 
 #include <algorithm>

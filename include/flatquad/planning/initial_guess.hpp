@@ -22,7 +22,7 @@
 
 #include "flatquad/core/error.hpp"
 #include "flatquad/planning/constraint_set.hpp"
-#include "flatquad/planning/obstacle.hpp"
+#include "flatquad/geometry/superellipsoid.hpp"
 #include "flatquad/planning/planning_problem.hpp"
 #include "flatquad/spline/bspline.hpp"
 #include "flatquad/spline/knot_vector.hpp"
@@ -86,22 +86,9 @@ inline std::array<Eigen::VectorXd, 3> fit_control_points(const PlanningProblem& 
       }
     }
   }
-  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(m, n);
-  Eigen::VectorXd d(m);
-  const double c = 2.0 / duration;
-  for (int i = 0; i < m; ++i) {
-    const BoundaryCondition& bc = bcs[static_cast<std::size_t>(i)];
-    const int first = basis_derivatives(knots, bc.tau, 4, b.data());
-    for (int t = 0; t < bc.function.linear_terms; ++t) {
-      const JetEntry& e = bc.function.linear_entries[static_cast<std::size_t>(t)];
-      const double coefficient =
-          bc.function.linear_coefficients[static_cast<std::size_t>(t)] * std::pow(c, e.order);
-      for (int j = 0; j < r; ++j) {
-        C(i, e.axis * nc + first + j) += coefficient * b[static_cast<std::size_t>(e.order * r + j)];
-      }
-    }
-    d[i] = bc.value;
-  }
+  const BoundaryEquations eq = boundary_equations(bcs, knots, duration);
+  const Eigen::MatrixXd& C = eq.C;
+  const Eigen::VectorXd& d = eq.d;
   Eigen::MatrixXd K = Eigen::MatrixXd::Zero(n + m, n + m);
   K.topLeftCorner(n, n) = AtA;
   K.topRightCorner(n, m) = C.transpose();
@@ -172,7 +159,7 @@ inline std::vector<DetourCandidate> detour_candidates(const PlanningProblem& pro
     for (int k = 0; k <= samples; ++k) {
       const double u = static_cast<double>(k) / samples;
       const Eigen::Vector3d p = p0 + u * d;
-      const double h = obstacle_constraint(s, p[0], p[1], p[2]);
+      const double h = level_set<PowerMethod::kStdPow>(s, p[0], p[1], p[2]);
       if (h < worst) worst = h, worst_u = u;
     }
     if (!(worst < 0.0)) continue;
@@ -182,7 +169,7 @@ inline std::vector<DetourCandidate> detour_candidates(const PlanningProblem& pro
     // half-extent of the constraint surface along the normal (bounding box)
     double extent = 0.0;
     for (int a = 0; a < 3; ++a) {
-      extent += std::abs(normal[a]) * s.semi_axes[a] * std::pow(s.level, 1.0 / s.exponents[a]);
+      extent += std::abs(normal[a]) * axis_coordinate(s, a, s.level);
     }
     // offset from the line's closest point to the centre, along the normal
     const Eigen::Vector3d q = p0 + worst_u * d;

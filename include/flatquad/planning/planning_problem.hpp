@@ -12,7 +12,7 @@
 
 #include "flatquad/core/vehicle.hpp"
 #include "flatquad/nlp/problem.hpp"
-#include "flatquad/planning/obstacle.hpp"
+#include "flatquad/geometry/superellipsoid.hpp"
 #include "flatquad/spline/collocation.hpp"
 
 namespace flatquad {
@@ -99,6 +99,11 @@ enum class PlanningMethod {
   kFlat,              ///< B-spline flat outputs + collocation (the paper's method)
   kFullCollocation,   ///< 10 states + 3 inputs per node, Chebyshev pseudospectral defects
 };
+
+/// "flat" | "full_collocation", as scenario files and plan summaries spell them.
+inline const char* to_string(PlanningMethod m) {
+  return m == PlanningMethod::kFlat ? "flat" : "full_collocation";
+}
 
 enum class InitialGuessKind {
   kStraightLine,  ///< straight line start -> goal with a rest-to-rest minimum-jerk profile

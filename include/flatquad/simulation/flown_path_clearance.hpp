@@ -19,7 +19,8 @@
 #include <Eigen/Core>
 
 #include "flatquad/core/state.hpp"
-#include "flatquad/planning/obstacle.hpp"
+#include "flatquad/geometry/distance.hpp"
+#include "flatquad/geometry/superellipsoid.hpp"
 #include "flatquad/simulation/closed_loop.hpp"
 
 namespace flatquad {
