@@ -65,8 +65,7 @@ double wall_seconds() {
 // the runs kept busy: up to the jobs, less when a lock or the machine's other load holds them).
 class Counters {
  public:
-  explicit Counters(std::size_t runs)
-      : runs_(runs), cpu0_(cpu_seconds()), wall0_(wall_seconds()) {}
+  explicit Counters(std::size_t runs) : runs_(runs), cpu0_(cpu_seconds()), wall0_(wall_seconds()) {}
   void report(benchmark::State& state) const {
     const double n = static_cast<double>(runs_) * static_cast<double>(state.iterations());
     const double cpu = cpu_seconds() - cpu0_;
@@ -170,7 +169,9 @@ const Campaign& plan_campaign(const std::string& linear_solver) {
   if (found != cache.end()) return found->second;
   const std::string text = "name: bench-plan\nbase: " + std::string(FLATQUAD_SOURCE_DIR) +
                            "/scenarios/paper-sim1.yaml\nmode: plan\nruns: 1000\nseed: 1\n"
-                           "set: {plan.solver.linear_solver: " + linear_solver + "}\n"
+                           "set: {plan.solver.linear_solver: " +
+                           linear_solver +
+                           "}\n"
                            "sample:\n  plan.goal.position[0]: {uniform: [4.5, 5.5]}\n"
                            "  plan.goal.position[1]: {uniform: [10.5, 11.5]}\n";
   Campaign& c = cache[linear_solver];
@@ -197,7 +198,8 @@ void BM_PlanCampaignProcesses(benchmark::State& state, const std::string& linear
     std::vector<pid_t> children;
     for (int k = 0; k < processes; ++k) {
       std::vector<long long> part;
-      for (std::size_t i = static_cast<std::size_t>(k); i < runs.size(); i += processes) part.push_back(runs[i]);
+      for (std::size_t i = static_cast<std::size_t>(k); i < runs.size(); i += processes)
+        part.push_back(runs[i]);
       const pid_t pid = ::fork();
       if (pid == 0) {
         run_campaign(c, part, 1);
@@ -215,14 +217,34 @@ void BM_PlanCampaignProcesses(benchmark::State& state, const std::string& linear
 }
 
 BENCHMARK(BM_BareRuns)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
-BENCHMARK(BM_Campaign)->ArgName("jobs")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_Campaign)
+    ->ArgName("jobs")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
 BENCHMARK_CAPTURE(BM_PlanCampaign, dense, std::string("dense"))
-    ->ArgName("jobs")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+    ->ArgName("jobs")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
 BENCHMARK_CAPTURE(BM_PlanCampaign, mumps, std::string("mumps"))
-    ->ArgName("jobs")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+    ->ArgName("jobs")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
 BENCHMARK_CAPTURE(BM_PlanCampaignProcesses, dense, std::string("dense"))
-    ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
 BENCHMARK_CAPTURE(BM_PlanCampaignProcesses, mumps, std::string("mumps"))
-    ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
 
 }  // namespace

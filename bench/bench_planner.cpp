@@ -13,7 +13,8 @@
 //   intervals/N             Simulation 1 with an N-interval spline (1..32), order 8, smoothness 5
 //                           (N = 1: order 12, smoothness 11, the paper's spline)
 //   intervals_dense/N,      the same with the dense KKT solver and with MUMPS, N up to 64:
-//   intervals_mumps/N       where the dense KKT solver stops paying (SolverOptions::ipopt_linear_solver = "auto" switches at
+//   intervals_mumps/N       where the dense KKT solver stops paying
+//   (SolverOptions::ipopt_linear_solver = "auto" switches at
 //                           kAutoDenseKktOrder)
 //
 // Every iteration must return a verified plan, or the benchmark stops with an error: a fast
@@ -106,8 +107,8 @@ PlanningProblem forest(int n) {
     }
     if (!clear) continue;
     p.obstacles.push_back(flatquad::testing::make_obstacle(
-        "tree " + std::to_string(p.obstacles.size() + 1), c,
-        Eigen::Vector3d(radius, radius, 5.0), Eigen::Vector3d(2.0, 2.0, 10.0)));
+        "tree " + std::to_string(p.obstacles.size() + 1), c, Eigen::Vector3d(radius, radius, 5.0),
+        Eigen::Vector3d(2.0, 2.0, 10.0)));
   }
   return p;
 }
@@ -120,7 +121,8 @@ PlanningProblem with_collocation(int points) {
 
 PlanningProblem with_intervals(int intervals) {
   PlanningProblem p = flatquad::testing::paper_simulation_1();
-  p.spline = intervals == 1 ? flatquad::SplineSpec{1, 12, 11} : flatquad::SplineSpec{intervals, 8, 5};
+  p.spline =
+      intervals == 1 ? flatquad::SplineSpec{1, 12, 11} : flatquad::SplineSpec{intervals, 8, 5};
   return p;
 }
 
@@ -145,15 +147,15 @@ void report(benchmark::State& state, const PlanResult& r) {
   state.counters["variables"] = r.num_variables;
   state.counters["constraints"] = r.num_constraints;
   // CPU time per solver iteration (Ipopt iterations, NLopt evaluations)
-  state.counters["s_per_iteration"] = benchmark::Counter(
-      r.total_iterations, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["s_per_iteration"] =
+      benchmark::Counter(r.total_iterations, benchmark::Counter::kIsIterationInvariantRate |
+                                                 benchmark::Counter::kInvert);
 }
 
 bool verified_or_skip(benchmark::State& state, const PlanResult& r) {
   if (r.status == PlanStatus::kVerified) return true;
-  state.SkipWithError(("not verified: " + std::string(flatquad::to_string(r.status)) + ": " +
-                       r.message)
-                          .c_str());
+  state.SkipWithError(
+      ("not verified: " + std::string(flatquad::to_string(r.status)) + ": " + r.message).c_str());
   return false;
 }
 
@@ -237,25 +239,26 @@ int main(int argc, char** argv) {
   const int repetitions = smoke ? 1 : 5;
   const int scaled_repetitions = smoke ? 1 : 3;
 
-  for (const std::string method : {"ipopt", "ipopt_mumps", "ipopt_probing", "nlopt", "full_collocation"}) {
-    configure(benchmark::RegisterBenchmark(("sim1/" + method + "/straight").c_str(),
-                                           [method](benchmark::State& s) {
-                                             run_plan(s, sim1(method), PlannerOptions{});
-                                           }),
+  for (const std::string method :
+       {"ipopt", "ipopt_mumps", "ipopt_probing", "nlopt", "full_collocation"}) {
+    configure(benchmark::RegisterBenchmark(
+                  ("sim1/" + method + "/straight").c_str(),
+                  [method](benchmark::State& s) { run_plan(s, sim1(method), PlannerOptions{}); }),
               repetitions);
   }
   for (const std::string method : {"ipopt", "ipopt_mumps", "ipopt_probing", "nlopt"}) {
-    configure(benchmark::RegisterBenchmark(("sim1/" + method + "/warm").c_str(),
-                                           [method](benchmark::State& s) { run_warm(s, sim1(method)); }),
-              repetitions);
+    configure(
+        benchmark::RegisterBenchmark(("sim1/" + method + "/warm").c_str(),
+                                     [method](benchmark::State& s) { run_warm(s, sim1(method)); }),
+        repetitions);
   }
   {
     // without the exact clearance report (the dense-grid verification is unchanged)
     PlannerOptions fast;
     fast.report_clearance = false;
     configure(benchmark::RegisterBenchmark(
-        "sim1/nlopt/straight_no_clearance",
-        [fast](benchmark::State& s) { run_plan(s, sim1("nlopt"), fast); }),
+                  "sim1/nlopt/straight_no_clearance",
+                  [fast](benchmark::State& s) { run_plan(s, sim1("nlopt"), fast); }),
               repetitions);
     configure(benchmark::RegisterBenchmark(
                   "sim1/nlopt/warm_no_clearance",
@@ -264,8 +267,8 @@ int main(int argc, char** argv) {
   }
 
   auto scaled = [&](const char* name, PlanningProblem (*make)(int), std::vector<int> ns) {
-    benchmark::internal::Benchmark* b = benchmark::RegisterBenchmark(
-        name, [make](benchmark::State& s) {
+    benchmark::internal::Benchmark* b =
+        benchmark::RegisterBenchmark(name, [make](benchmark::State& s) {
           const int n = static_cast<int>(s.range(0));
           run_plan(s, make(n), PlannerOptions{});
           s.SetComplexityN(n);

@@ -147,9 +147,10 @@ int main(int argc, char** argv) {
   if (observer) {
     const Eigen::Matrix<double, 5, 1> d =
         observer_tracker->estimate().in_disturbance_units(vehicle);
-    std::printf("disturbance estimate at the end: d_x %.4f N, d_y %.4f N, d_z %.4f N, "
-                "d_theta %.4f N, d_phi %.4f N\n",
-                d[0], d[1], d[2], d[3], d[4]);
+    std::printf(
+        "disturbance estimate at the end: d_x %.4f N, d_y %.4f N, d_z %.4f N, "
+        "d_theta %.4f N, d_phi %.4f N\n",
+        d[0], d[1], d[2], d[3], d[4]);
   }
   return final_error < 0.1 ? 0 : 1;
 }

@@ -12,7 +12,6 @@
 //   flatquad/simulation/disturbance_expression.hpp  flatquad::muparser
 #pragma once
 
-#include "flatquad/detail/autodiff/dual2.hpp"
 #include "flatquad/control/controller_options.hpp"
 #include "flatquad/control/flatness_controllers.hpp"
 #include "flatquad/control/gains.hpp"
@@ -20,15 +19,16 @@
 #include "flatquad/core/error.hpp"
 #include "flatquad/core/state.hpp"
 #include "flatquad/core/vehicle.hpp"
+#include "flatquad/detail/autodiff/dual2.hpp"
 #include "flatquad/flatness/brunovsky_map.hpp"
 #include "flatquad/flatness/flat_jet.hpp"
 #include "flatquad/flatness/flatness_map.hpp"
-#include "flatquad/model/quadrotor_model.hpp"
-#include "flatquad/trajectory/flat_trajectory.hpp"
 #include "flatquad/geometry/distance.hpp"
 #include "flatquad/geometry/superellipsoid.hpp"
+#include "flatquad/model/quadrotor_model.hpp"
 #include "flatquad/planning/plan_result.hpp"
 #include "flatquad/planning/planning_problem.hpp"
 #include "flatquad/spline/bspline.hpp"
 #include "flatquad/spline/collocation.hpp"
 #include "flatquad/spline/knot_vector.hpp"
+#include "flatquad/trajectory/flat_trajectory.hpp"

@@ -121,8 +121,8 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
     const int err = errno;
     release_slot(slot_);
     slot_ = -1;
-    throw Error("cannot write '" + path_ + "': cannot create a temporary file in '" +
-                dir.string() + "': " + std::strerror(err));
+    throw Error("cannot write '" + path_ + "': cannot create a temporary file in '" + dir.string() +
+                "': " + std::strerror(err));
   }
   temp_path_ = templ;
   ::fchmod(fd, file_mode());

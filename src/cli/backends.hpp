@@ -6,9 +6,9 @@
 #include <string>
 
 #include "flatquad/control/controller_options.hpp"
-#include "flatquad/trajectory/flat_trajectory.hpp"
 #include "flatquad/planning/plan_result.hpp"
 #include "flatquad/simulation/closed_loop.hpp"
+#include "flatquad/trajectory/flat_trajectory.hpp"
 #include "scenario.hpp"
 
 namespace flatquad::cli {

@@ -97,8 +97,12 @@ void install_stop_handlers() {
 class Progress {
  public:
   Progress(long long total, long long already, bool quiet)
-      : total_(total), already_(already), quiet_(quiet), tty_(::isatty(2) != 0),
-        start_(std::chrono::steady_clock::now()), last_(start_) {}
+      : total_(total),
+        already_(already),
+        quiet_(quiet),
+        tty_(::isatty(2) != 0),
+        start_(std::chrono::steady_clock::now()),
+        last_(start_) {}
 
   void update(long long done, long long failures, bool final) {
     if (quiet_) return;
@@ -153,7 +157,8 @@ class Progress {
 
 const cli::SourceLocation kCommandLine{"command line", 0, 0};
 
-long long parse_count(const std::string& flag, const std::string& text, long long lo, long long hi) {
+long long parse_count(const std::string& flag, const std::string& text, long long lo,
+                      long long hi) {
   long long v = 0;
   std::size_t used = 0;
   try {
@@ -172,8 +177,10 @@ std::uint64_t parse_seed(const std::string& text) {
   std::uint64_t v = 0;
   const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
   if (text.empty() || ec != std::errc() || ptr != text.data() + text.size()) {
-    throw cli::InputError(kCommandLine, "--seed: expected an integer in [0, 18446744073709551615], "
-                                        "got '" + text + "'");
+    throw cli::InputError(kCommandLine,
+                          "--seed: expected an integer in [0, 18446744073709551615], "
+                          "got '" +
+                              text + "'");
   }
   return v;
 }
@@ -181,8 +188,10 @@ std::uint64_t parse_seed(const std::string& text) {
 void parse_shard(const std::string& text, long long* index, long long* count) {
   const std::size_t slash = text.find('/');
   const auto bad = [&] {
-    return cli::InputError(kCommandLine, "--shard: expected K/N with 0 <= K < N (K counts from "
-                                         "0, e.g. 0/4 ... 3/4), got '" + text + "'");
+    return cli::InputError(kCommandLine,
+                           "--shard: expected K/N with 0 <= K < N (K counts from "
+                           "0, e.g. 0/4 ... 3/4), got '" +
+                               text + "'");
   };
   if (slash == std::string::npos) throw bad();
   try {
@@ -220,8 +229,9 @@ void finish_plots(const std::string& dir, bool no_plots, bool quiet) {
 // ---- flatquad-campaign campaign.yaml -o DIR ----------------------------------------------------
 
 int run_campaign(int argc, char** argv) {
-  CLI::App app{"Runs a Monte Carlo campaign of plans and closed-loop simulations (docs/campaign.md)",
-               "flatquad-campaign"};
+  CLI::App app{
+      "Runs a Monte Carlo campaign of plans and closed-loop simulations (docs/campaign.md)",
+      "flatquad-campaign"};
   std::string campaign_path, out_dir, runs_text, jobs_text, shard_text, seed_text;
   bool resume = false, quiet = false, no_plots = false;
   app.add_option("campaign", campaign_path, "campaign YAML file (docs/campaign.md)")->required();
@@ -259,7 +269,8 @@ int run_campaign(int argc, char** argv) {
 
     std::error_code ec;
     if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
-      throw cli::InputError(kCommandLine, "-o: expected a directory, got the file '" + out_dir + "'");
+      throw cli::InputError(kCommandLine,
+                            "-o: expected a directory, got the file '" + out_dir + "'");
     }
     state.hash = spec.hash;
     state.runs = spec.runs;
@@ -270,24 +281,25 @@ int run_campaign(int argc, char** argv) {
     const bool has_runs = fs::exists(dir / "runs.csv", ec);
     if ((has_state || has_runs) && !resume) {
       throw cli::InputError(kCommandLine,
-                            "-o: '" + out_dir + "' already holds a campaign's output; pass "
-                            "--resume to continue it, or choose another directory");
+                            "-o: '" + out_dir +
+                                "' already holds a campaign's output; pass "
+                                "--resume to continue it, or choose another directory");
     }
     if (resume && has_state) {
       const cp::CampaignState old = cp::read_state((dir / "state.json").string());
       if (old.hash != spec.hash) {
-        throw cli::InputError(kCommandLine,
-                              "--resume: '" + out_dir + "' holds the campaign with hash " +
-                                  old.hash + ", this one has hash " + spec.hash +
-                                  " (another campaign file, --runs or --seed, or another "
-                                  "version of flatquad-campaign)");
+        throw cli::InputError(
+            kCommandLine, "--resume: '" + out_dir + "' holds the campaign with hash " + old.hash +
+                              ", this one has hash " + spec.hash +
+                              " (another campaign file, --runs or --seed, or another "
+                              "version of flatquad-campaign)");
       }
       if (old.shard_index != shard_index || old.shard_count != shard_count) {
-        throw cli::InputError(kCommandLine,
-                              "--resume: '" + out_dir + "' holds shard " +
-                                  std::to_string(old.shard_index) + "/" +
-                                  std::to_string(old.shard_count) + ", not " +
-                                  std::to_string(shard_index) + "/" + std::to_string(shard_count));
+        throw cli::InputError(kCommandLine, "--resume: '" + out_dir + "' holds shard " +
+                                                std::to_string(old.shard_index) + "/" +
+                                                std::to_string(old.shard_count) + ", not " +
+                                                std::to_string(shard_index) + "/" +
+                                                std::to_string(shard_count));
       }
       if (has_runs) {
         const std::string runs_file = (dir / "runs.csv").string();
@@ -299,8 +311,9 @@ int run_campaign(int argc, char** argv) {
         continuing = !previous.header.empty();
       }
     } else if (resume && has_runs) {
-      throw cli::InputError(kCommandLine, "--resume: '" + out_dir + "' has a runs.csv but no "
-                                          "state.json; it is not a campaign directory");
+      throw cli::InputError(kCommandLine, "--resume: '" + out_dir +
+                                              "' has a runs.csv but no "
+                                              "state.json; it is not a campaign directory");
     }
   } catch (const cli::InputError& e) {
     cli::print_error(e.what());
@@ -332,8 +345,8 @@ int run_campaign(int argc, char** argv) {
     std::cerr << "flatquad-campaign: " << spec.name << " (" << to_string(spec.mode) << "), runs "
               << state.first_run << "-" << state.end_run - 1 << " of " << spec.runs;
     if (shard_count > 1) std::cerr << " (shard " << shard_index << "/" << shard_count << ")";
-    std::cerr << ", " << pending.size() << " to do on " << jobs << (jobs == 1 ? " thread" : " threads")
-              << ", hash " << spec.hash << "\n";
+    std::cerr << ", " << pending.size() << " to do on " << jobs
+              << (jobs == 1 ? " thread" : " threads") << ", hash " << spec.hash << "\n";
   }
   // Mode track: the reference first, so that a failure to plan it leaves nothing behind.
   if (spec.mode == cp::Mode::kTrack && !pending.empty()) {
@@ -432,8 +445,10 @@ int run_merge(int argc, char** argv) {
     std::error_code ec;
     for (const auto& d : dirs) {
       if (fs::exists(out_dir, ec) && fs::exists(d, ec) && fs::equivalent(d, out_dir, ec)) {
-        throw cli::InputError(kCommandLine, "-o: the merged directory must not be one of the "
-                                            "shard directories ('" + d + "')");
+        throw cli::InputError(kCommandLine,
+                              "-o: the merged directory must not be one of the "
+                              "shard directories ('" +
+                                  d + "')");
       }
     }
     merged = cp::merge_shards(dirs);

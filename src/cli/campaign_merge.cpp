@@ -16,9 +16,7 @@ namespace fs = std::filesystem;
 
 constexpr std::size_t kMaxRunsCsvBytes = std::size_t{1} << 34;  // 16 GiB
 
-InputError merge_error(const std::string& what) {
-  return InputError({"merge", 0, 0}, what);
-}
+InputError merge_error(const std::string& what) { return InputError({"merge", 0, 0}, what); }
 
 std::string range_text(long long a, long long b) {  // [a, b)
   return b - a == 1 ? "run " + std::to_string(a)
@@ -59,7 +57,8 @@ MergedCampaign merge_shards(const std::vector<std::string>& dirs) {
         throw merge_error(campaign_path + ": the recorded hash " + hash +
                           " is not the hash of its content, " + merged.spec.hash +
                           " (the file was edited, or written by a version other than "
-                          "flatquad-campaign " + tool_version() + ")");
+                          "flatquad-campaign " +
+                          tool_version() + ")");
       }
     } else if (hash != first_hash) {
       throw merge_error("shards of different campaigns: '" + dirs[0] + "' has campaign hash " +
@@ -105,14 +104,15 @@ MergedCampaign merge_shards(const std::vector<std::string>& dirs) {
     std::string unfinished;
     for (std::size_t k = 0; k < states.size(); ++k) {
       if (states[k].status != "complete") {
-        unfinished += (unfinished.empty() ? "" : ", ") + ("'" + dirs[k] + "' is " + states[k].status);
+        unfinished +=
+            (unfinished.empty() ? "" : ", ") + ("'" + dirs[k] + "' is " + states[k].status);
       }
     }
     throw merge_error("missing runs: " + missing + (gaps > 5 ? " and more" : "") + " (of " +
                       std::to_string(merged.spec.runs) + "; " +
-                      (unfinished.empty() ? "is a shard directory missing?"
-                                          : "unfinished shards: " + unfinished +
-                                                ", finish them with --resume") +
+                      (unfinished.empty()
+                           ? "is a shard directory missing?"
+                           : "unfinished shards: " + unfinished + ", finish them with --resume") +
                       ")");
   }
   sort_by_run(&merged.table);

@@ -100,9 +100,8 @@ CsvTable parse_csv(const std::string& text, const std::string& file) {
       table.header = cells;
     } else {
       if (cells.size() != table.header.size()) {
-        throw InputError({file, first_line, 0},
-                         "expected " + std::to_string(table.header.size()) + " cells, got " +
-                             std::to_string(cells.size()));
+        throw InputError({file, first_line, 0}, "expected " + std::to_string(table.header.size()) +
+                                                    " cells, got " + std::to_string(cells.size()));
       }
       table.rows.push_back(std::move(cells));
     }
@@ -111,8 +110,7 @@ CsvTable parse_csv(const std::string& text, const std::string& file) {
   return table;
 }
 
-RowAppender::RowAppender(const std::string& path, long long keep_bytes)
-    : path_(path) {
+RowAppender::RowAppender(const std::string& path, long long keep_bytes) : path_(path) {
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0666);
   if (fd_ < 0) {
     const int err = errno;
@@ -185,8 +183,8 @@ std::string state_json(const CampaignState& s) {
 CampaignState read_state(const std::string& path) {
   const std::string text = read_text_file(path, "campaign state file", 1u << 20);
   const YamlValue root = parse_document(text, path);
-  const YamlMap m = root.map({"format", "version", "hash", "runs", "shard", "first_run",
-                              "end_run", "runs_done", "status"});
+  const YamlMap m = root.map({"format", "version", "hash", "runs", "shard", "first_run", "end_run",
+                              "runs_done", "status"});
   if (m.at("format").text() != "flatquad-campaign-state") {
     m.at("format").expected("flatquad-campaign-state");
   }

@@ -60,10 +60,10 @@ struct CampaignState {
   long long runs = 0;         ///< of the whole campaign
   long long shard_index = 0;  ///< 0-based
   long long shard_count = 1;
-  long long first_run = 0;    ///< this directory's runs: [first_run, end_run)
+  long long first_run = 0;  ///< this directory's runs: [first_run, end_run)
   long long end_run = 0;
   long long runs_done = 0;
-  std::string status;         ///< "running", "interrupted" or "complete"
+  std::string status;  ///< "running", "interrupted" or "complete"
 };
 
 std::string state_json(const CampaignState& state);

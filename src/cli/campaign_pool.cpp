@@ -42,7 +42,8 @@ long long run_pool(const std::vector<long long>& indices, int jobs,
     finished.notify_all();
   };
 
-  const int n = std::max(1, std::min<int>(jobs, static_cast<int>(std::max<std::size_t>(indices.size(), 1))));
+  const int n =
+      std::max(1, std::min<int>(jobs, static_cast<int>(std::max<std::size_t>(indices.size(), 1))));
   std::vector<std::thread> threads;
   {
     // The threads inherit the mask: signals go to this thread, which keeps them unblocked.

@@ -17,13 +17,17 @@ namespace flatquad::cli::campaign {
 namespace {
 
 // Per solver and per controller, the cells after the prefix "<name>.".
-const std::vector<std::string> kSolverCells{"status",      "verified", "cost",
-                                            "horizon",     "iterations", "solves",
-                                            "min_clearance", "failure", "plan_seconds"};
-const std::vector<std::string> kControllerCells{
-    "status", "rms_3d", "max_3d", "rms_x", "rms_y", "rms_z", "max_x",
-    "max_y",  "max_z",  "rms_velocity", "end_time", "failure",
-    "clearance", "clearance_obstacle", "box_violation"};
+const std::vector<std::string> kSolverCells{"status",        "verified",   "cost",
+                                            "horizon",       "iterations", "solves",
+                                            "min_clearance", "failure",    "plan_seconds"};
+const std::vector<std::string> kControllerCells{"status",       "rms_3d",
+                                                "max_3d",       "rms_x",
+                                                "rms_y",        "rms_z",
+                                                "max_x",        "max_y",
+                                                "max_z",        "rms_velocity",
+                                                "end_time",     "failure",
+                                                "clearance",    "clearance_obstacle",
+                                                "box_violation"};
 
 // A position [x, y, z] of the run's tree; false when it is not three numbers.
 bool read_point(const YAML::Node& tree, const std::string& path, std::array<double, 3>* p) {
@@ -119,8 +123,8 @@ void fill_track(std::vector<std::string>& row, std::size_t at, const TrackOutcom
   }
   if (!o.ok()) row[at + 11] = o.error.empty() ? r.message : o.error;
   if (o.collided()) {
-    row[at + 11] = "entered " + o.clearance.nominal_obstacle + " at t = " +
-                   format_short(o.clearance.nominal.t) + " s";
+    row[at + 11] = "entered " + o.clearance.nominal_obstacle +
+                   " at t = " + format_short(o.clearance.nominal.t) + " s";
   }
 }
 
@@ -259,7 +263,8 @@ std::vector<std::string> execute_run(const RunContext& context, long long index)
   row[at.status] = kRunOk;
   try {
     const RealizedRun run = realize_run(spec, index);
-    for (std::size_t k = 0; k < run.drawn.size() && k < n_drawn; ++k) row[at.drawn + k] = run.drawn[k];
+    for (std::size_t k = 0; k < run.drawn.size() && k < n_drawn; ++k)
+      row[at.drawn + k] = run.drawn[k];
     if (!run.invalid_status.empty()) {
       row[at.status] = run.invalid_status;
       row[at.status + 1] = run.invalid_message;

@@ -15,8 +15,7 @@ double lerp(double lo, double hi, double u) { return lo + (hi - lo) * u; }
 double box_distance(const SceneObstacle& a, const SceneObstacle& b) {
   double s = 0.0;
   for (int i = 0; i < 3; ++i) {
-    const double gap =
-        std::abs(a.center[i] - b.center[i]) - a.semi_axes[i] - b.semi_axes[i];
+    const double gap = std::abs(a.center[i] - b.center[i]) - a.semi_axes[i] - b.semi_axes[i];
     if (gap > 0.0) s += gap * gap;
   }
   return std::sqrt(s);

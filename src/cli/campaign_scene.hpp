@@ -14,12 +14,12 @@ namespace flatquad::cli::campaign {
 struct SceneSpec {
   enum class Kind { kRandomForest, kRandomBoxes };
   Kind kind = Kind::kRandomForest;
-  int count = 0;             ///< obstacles wanted
+  int count = 0;               ///< obstacles wanted
   long long max_attempts = 0;  ///< darts thrown at most
   /// Where centers go: x, y (forest) or x, y, z (boxes) uniform in [area_min, area_max] [m].
   std::array<double, 3> area_min{0, 0, 0};
   std::array<double, 3> area_max{0, 0, 0};
-  double min_gap = 0.0;   ///< between obstacle surfaces (forest: in x-y; boxes: boxes' distance) [m]
+  double min_gap = 0.0;  ///< between obstacle surfaces (forest: in x-y; boxes: boxes' distance) [m]
   double keep_out = 0.0;  ///< from the start and the goal position to any obstacle [m]
   // Forest: trunk radius uniform in [radius_min, radius_max], trunks from z = 0 to `height`.
   double radius_min = 0.0;

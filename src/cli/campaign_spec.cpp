@@ -26,9 +26,9 @@ constexpr std::size_t kMaxChoices = 100000;
 constexpr std::size_t kMaxEntries = 10000;
 constexpr int kMaxSceneObstacles = 1000;  // the scenario loader's limit on plan.obstacles
 
-const std::vector<std::string> kTopKeys{"name",    "description", "base",       "mode",
-                                        "runs",    "seed",        "solvers",    "set",
-                                        "sample",  "parameters",  "scene",      "resolved"};
+const std::vector<std::string> kTopKeys{"name",   "description", "base",    "mode",
+                                        "runs",   "seed",        "solvers", "set",
+                                        "sample", "parameters",  "scene",   "resolved"};
 
 // Keys whose values name the columns of runs.csv: set them, never sample them.
 const std::vector<std::pair<std::string, std::string>> kUnsampled{
@@ -84,8 +84,9 @@ Distribution load_distribution(const YamlValue& v, std::vector<ScalarValue>* cho
     }
   } else {
     if (!allow_choice) {
-      body.fail("a parameter of the disturbance expressions must be a number: expected uniform, "
-                "normal or lognormal, got choice");
+      body.fail(
+          "a parameter of the disturbance expressions must be a number: expected uniform, "
+          "normal or lognormal, got choice");
     }
     d.kind = Distribution::Kind::kChoice;
     const std::vector<YamlValue> items = body.items(1, kMaxChoices);
@@ -152,11 +153,10 @@ SceneSpec load_scene(const YamlValue& v) {
   SceneSpec s;
   const bool forest = kind == "random_forest";
   s.kind = forest ? SceneSpec::Kind::kRandomForest : SceneSpec::Kind::kRandomBoxes;
-  const YamlMap m =
-      forest ? v.map({"kind", "count", "radius", "area", "height", "exponents", "min_gap",
-                      "keep_out", "max_attempts"})
-             : v.map({"kind", "count", "size", "area", "exponent", "min_gap", "keep_out",
-                      "max_attempts"});
+  const YamlMap m = forest ? v.map({"kind", "count", "radius", "area", "height", "exponents",
+                                    "min_gap", "keep_out", "max_attempts"})
+                           : v.map({"kind", "count", "size", "area", "exponent", "min_gap",
+                                    "keep_out", "max_attempts"});
   s.count = static_cast<int>(m.at("count").integer(0, kMaxSceneObstacles));
   s.max_attempts = 1000LL * std::max(s.count, 1);
   if (auto a = m.find("max_attempts")) s.max_attempts = a->integer(1, 1000000000LL);
@@ -248,9 +248,12 @@ SourceLocation inline_location(const YamlValue& base, const std::vector<PathStep
 
 const char* to_string(Mode mode) {
   switch (mode) {
-    case Mode::kTrack: return "track";
-    case Mode::kPlan: return "plan";
-    case Mode::kPlanAndTrack: return "plan_and_track";
+    case Mode::kTrack:
+      return "track";
+    case Mode::kPlan:
+      return "plan";
+    case Mode::kPlanAndTrack:
+      return "plan_and_track";
   }
   return "track";
 }
@@ -287,7 +290,8 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
   }
   check_text(text, file);
   const YamlValue root = parse_document(text, file);
-  if (!root.is_map()) root.expected("a campaign (a mapping with keys base, mode, runs, sample, ...)");
+  if (!root.is_map())
+    root.expected("a campaign (a mapping with keys base, mode, runs, sample, ...)");
   const YamlMap m = root.map(kTopKeys);
 
   CampaignSpec spec;
@@ -304,8 +308,9 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
   // ---- parameters (needed to check the base: its expressions may use them) -------------------
   if (auto p = m.find("parameters")) {
     if (!spec.tracks()) {
-      p->fail("parameters are constants of the disturbance expressions, and mode plan does not "
-              "track (use mode track or plan_and_track)");
+      p->fail(
+          "parameters are constants of the disturbance expressions, and mode plan does not "
+          "track (use mode track or plan_and_track)");
     }
     const YamlMap pm = p->open_map();
     if (pm.keys().size() > kMaxEntries) p->fail("too many parameters");
@@ -329,8 +334,8 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
   YAML::Node base_tree;
   if (base.is_scalar()) {
     const fs::path dir = fs::path(file).parent_path();
-    const fs::path p = fs::path(base.text()).is_absolute() ? fs::path(base.text())
-                                                           : dir / base.text();
+    const fs::path p =
+        fs::path(base.text()).is_absolute() ? fs::path(base.text()) : dir / base.text();
     spec.base_label = p.lexically_normal().string();
     std::string base_file_text;
     try {
@@ -381,8 +386,9 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
   // ---- solvers ------------------------------------------------------------------------------
   if (auto sv = m.find("solvers")) {
     if (!spec.plans()) {
-      sv->fail("mode track plans the reference once with plan.solver.name; solvers: is for "
-               "modes plan and plan_and_track");
+      sv->fail(
+          "mode track plans the reference once with plan.solver.name; solvers: is for "
+          "modes plan and plan_and_track");
     }
     for (const auto& item : sv->items(1, spec.mode == Mode::kPlanAndTrack ? 1 : 2)) {
       const std::string name = item.choice({"ipopt", "nlopt"});
@@ -397,8 +403,9 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
   std::optional<YamlValue> scene_value = m.find("scene");
   if (scene_value) {
     if (!spec.plans()) {
-      scene_value->fail("mode track plans the reference once; a random scene needs mode plan or "
-                        "plan_and_track");
+      scene_value->fail(
+          "mode track plans the reference once; a random scene needs mode plan or "
+          "plan_and_track");
     }
     spec.scene = load_scene(*scene_value);
   }
@@ -418,12 +425,14 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
       if (!problem.empty()) v.fail("unknown key path: " + problem);
       const std::vector<PathStep> plan_root = key_path("plan"), track_root = key_path("track");
       if (spec.mode == Mode::kTrack && is_path_prefix(plan_root, e.steps)) {
-        v.fail("mode track plans the reference once, from the base; sampling a plan key needs "
-               "mode plan_and_track");
+        v.fail(
+            "mode track plans the reference once, from the base; sampling a plan key needs "
+            "mode plan_and_track");
       }
       if (spec.mode == Mode::kPlan && is_path_prefix(track_root, e.steps)) {
-        v.fail("mode plan does not track; sampling a track key needs mode track or "
-               "plan_and_track");
+        v.fail(
+            "mode plan does not track; sampling a track key needs mode track or "
+            "plan_and_track");
       }
       for (const auto& [forbidden, why] : kUnsampled) {
         const std::vector<PathStep> f = key_path(forbidden);
@@ -473,7 +482,8 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
         }
         set_at_path(tree, e.steps, value);
       }
-      if (spec.scene) set_at_path(tree, key_path("plan.obstacles"), YAML::Node(YAML::NodeType::Sequence));
+      if (spec.scene)
+        set_at_path(tree, key_path("plan.obstacles"), YAML::Node(YAML::NodeType::Sequence));
       try {
         (void)load_scenario_text(emit_yaml(tree), spec.base_label, load);
       } catch (const InputError& err) {
@@ -482,7 +492,8 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
         if (!who) {
           throw InputError(base.location(),
                            "base: with set: and sample: applied (sampled keys at their central "
-                           "values) the scenario is invalid: " + err.message());
+                           "values) the scenario is invalid: " +
+                               err.message());
         }
         const std::string loader = err.message();
         if (loader.find(": unknown key") != std::string::npos && is_path_prefix(path, who->steps)) {
@@ -496,7 +507,8 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
                    (choice ? " (a choice item)" : " (the distribution's central value)");
           }
         }
-        throw InputError(who->where, who->label + ":" + with + " the scenario is invalid: " + loader);
+        throw InputError(who->where,
+                         who->label + ":" + with + " the scenario is invalid: " + loader);
       }
     };
     check(spec.sample.size(), 0);
@@ -517,7 +529,8 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
   YAML::Emitter out;
   out << YAML::BeginMap;
   out << YAML::Key << "name" << YAML::Value << spec.name;
-  if (!spec.description.empty()) out << YAML::Key << "description" << YAML::Value << spec.description;
+  if (!spec.description.empty())
+    out << YAML::Key << "description" << YAML::Value << spec.description;
   out << YAML::Key << "mode" << YAML::Value << to_string(spec.mode);
   out << YAML::Key << "runs" << YAML::Value << std::to_string(spec.runs);
   out << YAML::Key << "seed" << YAML::Value << std::to_string(spec.seed);
@@ -535,13 +548,14 @@ CampaignSpec load_campaign_text(const std::string& text, const std::string& file
     }
   }
   out << YAML::EndMap;
-  if (!out.good()) root.fail(std::string("cannot write the resolved campaign: ") + out.GetLastError());
+  if (!out.good())
+    root.fail(std::string("cannot write the resolved campaign: ") + out.GetLastError());
   const std::string body = std::string(out.c_str()) + "\n";
   spec.hash = hex16(fnv1a64(std::string("flatquad-campaign ") + tool_version() + "\n" + body));
   spec.resolved_yaml = "# flatquad-campaign " + std::string(tool_version()) +
                        ": the campaign as run (base inline, --runs/--seed applied)\n" + body +
-                       "resolved: {tool_version: \"" + tool_version() + "\", hash: \"" +
-                       spec.hash + "\"}\n";
+                       "resolved: {tool_version: \"" + tool_version() + "\", hash: \"" + spec.hash +
+                       "\"}\n";
   return spec;
 }
 

@@ -74,8 +74,8 @@ struct CampaignSpec {
   Mode mode = Mode::kTrack;
   long long runs = 0;
   std::uint64_t seed = 1;
-  std::string base_label;  ///< the base file as given, or "<file> (inline base)"
-  std::string base_text;   ///< the base scenario as YAML text (inline in resolved_yaml)
+  std::string base_label;     ///< the base file as given, or "<file> (inline base)"
+  std::string base_text;      ///< the base scenario as YAML text (inline in resolved_yaml)
   std::string run_base_text;  ///< base_text with `set:` applied: where every run starts
   std::vector<SetEntry> set;
   std::vector<SampleEntry> sample;

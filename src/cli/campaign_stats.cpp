@@ -43,7 +43,8 @@ double upper_tail_mean_sorted(const std::vector<double>& sorted, std::size_t tai
   const std::size_t r = n % tail_denominator;
   double sum = 0.0;
   for (std::size_t j = 0; j < k; ++j) sum += sorted[n - 1 - j];
-  if (r > 0) sum += static_cast<double>(r) / static_cast<double>(tail_denominator) * sorted[n - 1 - k];
+  if (r > 0)
+    sum += static_cast<double>(r) / static_cast<double>(tail_denominator) * sorted[n - 1 - k];
   return sum / (static_cast<double>(n) / static_cast<double>(tail_denominator));
 }
 

@@ -20,8 +20,8 @@ inline constexpr double kZ95 = 1.959963984540054;
 
 struct Distribution1D {
   std::size_t count = 0;
-  double mean = 0.0, std = 0.0, min = 0.0, p50 = 0.0, p90 = 0.0, p95 = 0.0, p99 = 0.0,
-         max = 0.0, cvar95 = 0.0;
+  double mean = 0.0, std = 0.0, min = 0.0, p50 = 0.0, p90 = 0.0, p95 = 0.0, p99 = 0.0, max = 0.0,
+         cvar95 = 0.0;
 };
 
 /// Everything above for `values` (any order). std is NaN for fewer than 2 values; with no

@@ -69,8 +69,8 @@ void write_proportion(JsonWriter& j, long long k, long long n) {
 
 // {"count", "rate", "wilson95", "by_cause": [{"cause", "count", "rate", "wilson95"}]}: the
 // failures among `n` trials, by cause (sorted by name).
-void write_failures(JsonWriter& j, const std::string& key, const std::map<std::string, long long>& causes,
-                    long long n) {
+void write_failures(JsonWriter& j, const std::string& key,
+                    const std::map<std::string, long long>& causes, long long n) {
   long long total = 0;
   for (const auto& [cause, count] : causes) total += count;
   j.key(key).begin_object();
@@ -240,7 +240,8 @@ std::string cell(double v) {
 
 }  // namespace
 
-std::string summary_json(const CampaignSpec& spec, const CsvTable& table, const std::string& shard) {
+std::string summary_json(const CampaignSpec& spec, const CsvTable& table,
+                         const std::string& shard) {
   const Groups g = group(spec, table);
   const Columns col(table);
   JsonWriter j;
@@ -257,14 +258,19 @@ std::string summary_json(const CampaignSpec& spec, const CsvTable& table, const 
   j.key("runs").value(g.rows);
   j.key("definitions").begin_object();
   j.key("std").value("sample standard deviation (divisor n - 1)");
-  j.key("quantiles").value("linear interpolation between order statistics (type 7, numpy's "
-                           "default): h = (n - 1) p");
-  j.key("cvar95").value("mean of the worst 5 % of the probability mass (upper tail, fractional "
-                        "weight at its boundary)");
+  j.key("quantiles")
+      .value(
+          "linear interpolation between order statistics (type 7, numpy's "
+          "default): h = (n - 1) p");
+  j.key("cvar95").value(
+      "mean of the worst 5 % of the probability mass (upper tail, fractional "
+      "weight at its boundary)");
   j.key("wilson95").value("Wilson score interval at 95 %, z = 1.959963984540054");
   j.key("ci95").value("mean of the paired differences +- z s / sqrt(n) (normal approximation)");
-  j.key("statistics_over").value("error and cost statistics are over the runs that succeeded; "
-                                 "failures are counted apart");
+  j.key("statistics_over")
+      .value(
+          "error and cost statistics are over the runs that succeeded; "
+          "failures are counted apart");
   j.end_object();
   j.key("valid_runs").value(g.valid);
   write_failures(j, "invalid_runs", g.invalid, g.rows);
@@ -288,13 +294,13 @@ std::string summary_json(const CampaignSpec& spec, const CsvTable& table, const 
       j.end_object();
     }
     j.end_array();
-    write_pairwise(j, "planner_comparisons", g.solvers, table, col, ".cost", "cost",
-                   [](JsonWriter& w, const Groups::Solver& a, const Groups::Solver& b,
-                      std::size_t both) {
-                     w.key("both_verified").value(static_cast<long long>(both));
-                     w.key("only_a_verified").value(a.verified - static_cast<long long>(both));
-                     w.key("only_b_verified").value(b.verified - static_cast<long long>(both));
-                   });
+    write_pairwise(
+        j, "planner_comparisons", g.solvers, table, col, ".cost", "cost",
+        [](JsonWriter& w, const Groups::Solver& a, const Groups::Solver& b, std::size_t both) {
+          w.key("both_verified").value(static_cast<long long>(both));
+          w.key("only_a_verified").value(a.verified - static_cast<long long>(both));
+          w.key("only_b_verified").value(b.verified - static_cast<long long>(both));
+        });
   }
 
   if (spec.tracks()) {
@@ -304,10 +310,9 @@ std::string summary_json(const CampaignSpec& spec, const CsvTable& table, const 
       j.key("name").value(c.name);
       j.key("runs").value(c.runs);
       j.key("completed").value(static_cast<long long>(c.good_rows.size()));
-      j.key("ok").value(c.runs - std::accumulate(c.failures.begin(), c.failures.end(), 0LL,
-                                                 [](long long s, const auto& f) {
-                                                   return s + f.second;
-                                                 }));
+      j.key("ok").value(c.runs -
+                        std::accumulate(c.failures.begin(), c.failures.end(), 0LL,
+                                        [](long long s, const auto& f) { return s + f.second; }));
       write_failures(j, "failures", c.failures, c.runs);
       write_distribution(j, "rms_error_3d", c.rms);
       write_distribution(j, "max_error_3d", c.max);
@@ -315,9 +320,9 @@ std::string summary_json(const CampaignSpec& spec, const CsvTable& table, const 
       j.end_object();
     }
     j.end_array();
-    write_pairwise(j, "comparisons", g.controllers, table, col, ".rms_3d", "rms_error_3d",
-                   [](JsonWriter&, const Groups::Controller&, const Groups::Controller&,
-                      std::size_t) {});
+    write_pairwise(
+        j, "comparisons", g.controllers, table, col, ".rms_3d", "rms_error_3d",
+        [](JsonWriter&, const Groups::Controller&, const Groups::Controller&, std::size_t) {});
   }
   write_distribution(j, "run_seconds", g.run_seconds);
   j.end_object();
@@ -327,7 +332,8 @@ std::string summary_json(const CampaignSpec& spec, const CsvTable& table, const 
 std::string summary_text(const CampaignSpec& spec, const CsvTable& table) {
   const Groups g = group(spec, table);
   std::string out = "flatquad-campaign: " + spec.name + ": " + std::to_string(g.rows) + " runs";
-  if (g.rows != g.valid) out += ", " + std::to_string(g.rows - g.valid) + " with an invalid scenario";
+  if (g.rows != g.valid)
+    out += ", " + std::to_string(g.rows - g.valid) + " with an invalid scenario";
   out += "\n";
   for (const auto& s : g.solvers) {
     const Distribution1D cost = describe(s.cost), time = describe(s.seconds);

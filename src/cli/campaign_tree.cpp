@@ -9,13 +9,12 @@ namespace flatquad::cli::campaign {
 
 namespace {
 
-bool key_char(char c) {
-  return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_';
-}
+bool key_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_'; }
 
 // The text of the first `count` steps of `path`, for messages.
 std::string prefix_text(const std::vector<PathStep>& path, std::size_t count) {
-  return key_path_text(std::vector<PathStep>(path.begin(), path.begin() + static_cast<long>(count)));
+  return key_path_text(
+      std::vector<PathStep>(path.begin(), path.begin() + static_cast<long>(count)));
 }
 
 bool all_scalars(const YAML::Node& n) {
@@ -73,7 +72,8 @@ std::vector<PathStep> parse_key_path(const std::string& path, std::string* error
         return fail("expected an index [N] (N a non-negative integer) at character " +
                     std::to_string(i + 1) + " of '" + path + "'");
       }
-      steps.push_back({true, "", static_cast<std::size_t>(std::stoul(path.substr(i + 1, k - i - 1)))});
+      steps.push_back(
+          {true, "", static_cast<std::size_t>(std::stoul(path.substr(i + 1, k - i - 1)))});
       i = k + 1;
     }
     if (i == path.size()) break;

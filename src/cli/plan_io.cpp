@@ -40,7 +40,8 @@ std::vector<std::string> split(const std::string& line) {
   std::size_t start = 0;
   while (true) {
     const std::size_t comma = line.find(',', start);
-    out.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    out.push_back(
+        line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
@@ -77,8 +78,10 @@ std::string cost_name(const CostSpec& cost) {
     case CostKind::kMinDerivative:
       return cost.derivative_order == 2 ? "min_acceleration"
                                         : (cost.derivative_order == 4 ? "min_snap" : "min_jerk");
-    case CostKind::kMinTime: return "min_time";
-    case CostKind::kMinEffort: return "min_effort";
+    case CostKind::kMinTime:
+      return "min_time";
+    case CostKind::kMinEffort:
+      return "min_effort";
   }
   return "unknown";
 }
@@ -89,7 +92,8 @@ std::vector<double> sample_times(double t0, double tf, double rate) {
   const long n = std::max(1L, static_cast<long>(raw));
   std::vector<double> t(static_cast<std::size_t>(n) + 1);
   for (long i = 0; i <= n; ++i) {
-    t[static_cast<std::size_t>(i)] = (i == n) ? tf : t0 + T * static_cast<double>(i) / static_cast<double>(n);
+    t[static_cast<std::size_t>(i)] =
+        (i == n) ? tf : t0 + T * static_cast<double>(i) / static_cast<double>(n);
   }
   return t;
 }
@@ -163,14 +167,15 @@ PlanSamples read_plan_csv_text(const std::string& text, const std::string& file)
         if (column_of[static_cast<std::size_t>(c)] < 0) missing.push_back("'" + want + "'");
       }
       if (!missing.empty()) {
-        throw InputError(SourceLocation{file, line_no, 1},
-                         "header: expected the plan columns t,x,y,z,vx,vy,vz,ax,ay,az,jx,jy,jz,"
-                         "sx,sy,sz (as flatquad-plan writes them), missing " +
-                             [&] {
-                               std::string list;
-                               for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
-                               return list;
-                             }());
+        throw InputError(
+            SourceLocation{file, line_no, 1},
+            "header: expected the plan columns t,x,y,z,vx,vy,vz,ax,ay,az,jx,jy,jz,"
+            "sx,sy,sz (as flatquad-plan writes them), missing " +
+                [&] {
+                  std::string list;
+                  for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
+                  return list;
+                }());
       }
       continue;
     }
@@ -188,7 +193,8 @@ PlanSamples read_plan_csv_text(const std::string& text, const std::string& file)
       const int f = column_of[static_cast<std::size_t>(c)];
       if (!parse_csv_number(fields[static_cast<std::size_t>(f)], &v[static_cast<std::size_t>(c)])) {
         int column = 1;
-        for (int k = 0; k < f; ++k) column += static_cast<int>(fields[static_cast<std::size_t>(k)].size()) + 1;
+        for (int k = 0; k < f; ++k)
+          column += static_cast<int>(fields[static_cast<std::size_t>(k)].size()) + 1;
         throw InputError(SourceLocation{file, line_no, column},
                          kPlanCsvColumns[static_cast<std::size_t>(c)] +
                              ": expected a finite number, got '" +
@@ -208,7 +214,8 @@ PlanSamples read_plan_csv_text(const std::string& text, const std::string& file)
     s.jets.push_back(J);
   }
   if (fields_per_row == 0) {
-    throw InputError(SourceLocation{file, 1, 1}, "expected a plan CSV with a header row, got an empty file");
+    throw InputError(SourceLocation{file, 1, 1},
+                     "expected a plan CSV with a header row, got an empty file");
   }
   if (s.t.size() < 2) {
     throw InputError(SourceLocation{file, line_no, 1},
@@ -451,15 +458,15 @@ std::string plan_report_text(const Scenario& scenario, const PlanResult& r,
                     nlp::to_string(r.solve.status) +
                     (r.solve.message.empty() ? "" : " (" + r.solve.message + ")") + ", " +
                     std::to_string(r.solve.iterations) + " iterations, " +
-                    std::to_string(r.solves) + " solve(s), " +
-                    std::to_string(r.total_iterations) + " iterations in total");
+                    std::to_string(r.solves) + " solve(s), " + std::to_string(r.total_iterations) +
+                    " iterations in total");
   row("objective", num(r.objective));
   row("horizon", num(r.horizon) + " s");
   row("time", num(r.solve_seconds, "%.3f") + " s solving, " + num(r.setup_seconds, "%.3f") +
                   " s setting up");
-  row("size", std::to_string(r.num_variables) + " variables, " +
-                  std::to_string(r.num_constraints) + " constraints, " +
-                  std::to_string(r.collocation_times.size()) + " collocation points");
+  row("size", std::to_string(r.num_variables) + " variables, " + std::to_string(r.num_constraints) +
+                  " constraints, " + std::to_string(r.collocation_times.size()) +
+                  " collocation points");
   const VerificationReport& v = r.verification;
   if (v.grid_points > 0) {
     std::string worst = v.worst.constraint.empty() ? "-" : v.worst.constraint;
@@ -469,8 +476,8 @@ std::string plan_report_text(const Scenario& scenario, const PlanResult& r,
                            (v.worst.depth > 0 ? ", " + num(v.worst.depth) + " m deep" : ""));
   }
   if (std::isfinite(v.min_obstacle_clearance)) {
-    row("clearance", num(v.min_obstacle_clearance) + " m to " + v.closest_obstacle + " at t = " +
-                         num(v.closest_obstacle_time, "%.4f") + " s");
+    row("clearance", num(v.min_obstacle_clearance) + " m to " + v.closest_obstacle +
+                         " at t = " + num(v.closest_obstacle_time, "%.4f") + " s");
   }
   if (!info.csv_path.empty()) {
     row("output", info.csv_path + " (" + std::to_string(info.csv_rows) + " rows)");
@@ -526,14 +533,16 @@ LoadedPlan load_plan_object(const YamlValue& plan) {
   const auto nc = static_cast<std::size_t>(kv.num_control_points());
   for (int a = 0; a < 3; ++a) {
     const std::vector<double> v = cp.at(axes[a]).number_list(nc, nc);
-    points[static_cast<std::size_t>(a)] = Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+    points[static_cast<std::size_t>(a)] =
+        Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
   }
   out.trajectory = FlatTrajectory(kv, points, t0, tf);
   return out;
 }
 
 bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 }  // namespace
@@ -552,7 +561,8 @@ LoadedPlan read_plan_file(const std::string& path) {
                      "empty file");
   }
   const YamlValue root = parse_document(text, path);
-  if (!root.is_map()) root.expected("a plan summary (a JSON object written by flatquad-plan --summary)");
+  if (!root.is_map())
+    root.expected("a plan summary (a JSON object written by flatquad-plan --summary)");
   const YamlMap m = root.open_map();
   if (!m.has("format") && m.has("plan")) return load_plan_object(m.at("plan"));
   if (auto f = m.find("format"); f && f->is_scalar() && f->text() == "flatquad-track-summary") {

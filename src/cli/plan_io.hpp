@@ -8,16 +8,16 @@
 #include <vector>
 
 #include "flatquad/flatness/flat_jet.hpp"
-#include "flatquad/trajectory/flat_trajectory.hpp"
 #include "flatquad/planning/plan_result.hpp"
+#include "flatquad/trajectory/flat_trajectory.hpp"
 #include "scenario.hpp"
 
 namespace flatquad::cli {
 
 /// The columns of plan.csv, in order (docs/cli.md).
 inline const std::vector<std::string> kPlanCsvColumns{
-    "t",  "x",  "y",  "z",  "vx", "vy",    "vz",  "ax",        "ay",        "az", "jx", "jy",
-    "jz", "sx", "sy", "sz", "theta", "phi", "theta_dot", "phi_dot", "u1",  "u2", "u3"};
+    "t",  "x",  "y",  "z",  "vx",    "vy",  "vz",        "ax",      "ay", "az", "jx", "jy",
+    "jz", "sx", "sy", "sz", "theta", "phi", "theta_dot", "phi_dot", "u1", "u2", "u3"};
 
 /// Uniform sample times on [t0, tf] at about `rate` Hz, both ends included: n = ceil(T rate)
 /// intervals of T / n <= 1 / rate.
@@ -49,8 +49,8 @@ FlatTrajectory trajectory_from_samples(const PlanSamples& samples, const std::st
 struct PlanRunInfo {
   std::string csv_path;  ///< "" when no CSV was written
   int csv_rows = 0;
-  std::string cost;      ///< "min_jerk", ...
-  std::string solver;    ///< backend requested
+  std::string cost;    ///< "min_jerk", ...
+  std::string solver;  ///< backend requested
 };
 
 /// The JSON plan summary (docs/cli.md, "plan summary").

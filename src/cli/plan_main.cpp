@@ -42,7 +42,8 @@ int run(int argc, char** argv) {
   bool quiet = false, save_failed = false;
   app.add_option("scenario", scenario_path, "scenario YAML file (docs/scenario.md)")->required();
   app.add_option("-o,--output", output, "plan CSV to write")->capture_default_str();
-  app.add_option("--summary", summary, "JSON summary to write (reloadable by flatquad-track --plan)");
+  app.add_option("--summary", summary,
+                 "JSON summary to write (reloadable by flatquad-track --plan)");
   app.add_option("--solver", solver, "override plan.solver.name")
       ->check(CLI::IsMember({"ipopt", "nlopt"}));
   app.add_option("--rate", rate, "CSV sample rate [Hz]")->capture_default_str();
@@ -50,7 +51,8 @@ int run(int argc, char** argv) {
                "when planning fails, write the solver's last iterate to <output stem>.failed.csv");
   app.add_flag("-q,--quiet", quiet, "print nothing on success");
   bool verbose = false;
-  app.add_flag("-v,--verbose", verbose, "print the planner's progress (one line per solve) on stderr");
+  app.add_flag("-v,--verbose", verbose,
+               "print the planner's progress (one line per solve) on stderr");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -69,8 +71,9 @@ int run(int argc, char** argv) {
     if (!summary.empty()) {
       cli::check_output_file(summary, "--summary");
       if (std::filesystem::absolute(summary) == std::filesystem::absolute(output)) {
-        throw cli::InputError({"command line", 0, 0},
-                              "--summary: expected a file different from -o, got '" + summary + "'");
+        throw cli::InputError(
+            {"command line", 0, 0},
+            "--summary: expected a file different from -o, got '" + summary + "'");
       }
     }
     scenario = cli::load_scenario_file(scenario_path, {true, false});
@@ -80,8 +83,8 @@ int run(int argc, char** argv) {
     if (longest * rate > kMaxCsvRows) {
       throw cli::InputError({"command line", 0, 0},
                             "--rate: expected at most 1e7 CSV rows, got about " +
-                                cli::format_number(std::ceil(longest * rate)) +
-                                " (horizon " + cli::format_number(longest) + " s)");
+                                cli::format_number(std::ceil(longest * rate)) + " (horizon " +
+                                cli::format_number(longest) + " s)");
     }
   } catch (const cli::InputError& e) {
     cli::print_error(e.what());
@@ -91,7 +94,8 @@ int run(int argc, char** argv) {
   PlanResult result;
   try {
     cli::PlannerLog log;
-    if (verbose) log = [](const std::string& line) { std::cerr << "flatquad-plan: " << line << "\n"; };
+    if (verbose)
+      log = [](const std::string& line) { std::cerr << "flatquad-plan: " << line << "\n"; };
     result = cli::run_planner(scenario.problem, scenario.planner, log);
   } catch (const flatquad::Error& e) {
     cli::print_error(scenario.file + ": the planner rejected the problem: " + e.what());
@@ -105,8 +109,8 @@ int run(int argc, char** argv) {
   cli::PlanRunInfo info;
   info.cost = cli::cost_name(scenario.problem.cost);
   info.solver = scenario.problem.solver.name;
-  const bool usable = result.status == PlanStatus::kVerified ||
-                      result.status == PlanStatus::kUnverified;
+  const bool usable =
+      result.status == PlanStatus::kVerified || result.status == PlanStatus::kUnverified;
   const flatquad::PlannedTrajectory& planned = result.trajectory;
   const double t0 = scenario.problem.t0;
   const double tf = t0 + result.horizon;
@@ -114,8 +118,8 @@ int run(int argc, char** argv) {
   int exit_code = usable ? cli::kExitOk : cli::kExitFailure;
   try {
     if (usable && planned && result.horizon > 0.0) {
-      const std::string csv = cli::plan_csv([&planned](double t) { return planned.jet(t); }, t0,
-                                            tf, scenario.problem.vehicle, rate);
+      const std::string csv = cli::plan_csv([&planned](double t) { return planned.jet(t); }, t0, tf,
+                                            scenario.problem.vehicle, rate);
       info.csv_path = output;
       info.csv_rows = static_cast<int>(cli::sample_times(t0, tf, rate).size());
       cli::write_file_atomically(output, csv);

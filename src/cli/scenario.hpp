@@ -56,8 +56,8 @@ struct Scenario {
 
 /// What the calling command needs from the file.
 struct LoadOptions {
-  bool require_plan = true;   ///< flatquad-plan, or flatquad-track without --plan
-  bool require_track = false; ///< flatquad-track
+  bool require_plan = true;    ///< flatquad-plan, or flatquad-track without --plan
+  bool require_track = false;  ///< flatquad-track
   /// flatquad-track planning in-process: it tracks B-spline plans, so plan.method must be flat.
   bool require_flat_method = false;
   /// Named constants the disturbance expressions may use besides t, pi and e

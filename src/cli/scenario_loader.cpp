@@ -26,7 +26,7 @@ constexpr double kDegree = kPi / 180.0;
 constexpr long long kNoMax = std::numeric_limits<long long>::max();
 
 // The plan's limits are the library's (planning/limits.hpp); these are the tracking run's.
-constexpr double kMaxOutputSamples = 2e6;         // per controller
+constexpr double kMaxOutputSamples = 2e6;  // per controller
 constexpr double kMaxControlSteps = 1e8;
 constexpr double kBoxTolerance = 1e-9;
 
@@ -81,7 +81,8 @@ AnglePair angle_pair(const YamlMap& m, const std::string& key, double limit_rad,
   for (int i = 0; i < 2; ++i) {
     const bool ok = strict ? std::abs(raw[i]) < limit : std::abs(raw[i]) <= limit;
     if (!ok) {
-      v->item(static_cast<std::size_t>(i)).expected(what + " with |value| " + (strict ? "< " : "<= ") + fmt(limit) +
+      v->item(static_cast<std::size_t>(i))
+          .expected(what + " with |value| " + (strict ? "< " : "<= ") + fmt(limit) +
                     (out.degrees ? " deg" : " rad"));
     }
   }
@@ -107,8 +108,7 @@ VehicleParameters load_vehicle(const YamlValue& v) {
   const Eigen::Vector3d I = inertia.numbers(3);
   for (int i = 0; i < 3; ++i) {
     if (!(I[i] > 0.0)) {
-      inertia.item(static_cast<std::size_t>(i))
-          .expected("a moment of inertia > 0 [kg m^2]");
+      inertia.item(static_cast<std::size_t>(i)).expected("a moment of inertia > 0 [kg m^2]");
     }
   }
   p.inertia_x = I[0];
@@ -123,8 +123,8 @@ VehicleParameters load_vehicle(const YamlValue& v) {
 
 BoundaryState load_boundary(const YamlValue& v, std::optional<YamlValue>* position_source,
                             AnglePair* attitude_source, AnglePair* rates_source) {
-  const YamlMap m = v.map({"position", "velocity", "attitude", "attitude_deg", "rates",
-                           "rates_deg"});
+  const YamlMap m =
+      v.map({"position", "velocity", "attitude", "attitude_deg", "rates", "rates_deg"});
   BoundaryState b;
   const YamlValue position = m.at("position");
   b.position = vec3(position);
@@ -180,7 +180,8 @@ void load_pair_interval(const YamlValue& v, double scale, double limit, const st
     for (int i = 0; i < 2; ++i) {
       if (!(hi[i] >= lo[i])) {
         h->item(static_cast<std::size_t>(i))
-            .expected("a maximum >= min = " + fmt(lo[i] / scale) + " " + unit + " (inverted bounds)");
+            .expected("a maximum >= min = " + fmt(lo[i] / scale) + " " + unit +
+                      " (inverted bounds)");
       }
     }
   }
@@ -223,7 +224,8 @@ BoundsSpec load_bounds(const YamlValue& v, BoundsSources* sources) {
   }
   m.exclusive("rates", "rates_deg");
   const double big = std::numeric_limits<double>::max();
-  if (auto r = m.find("rates")) load_pair_interval(*r, 1.0, big, "rad/s", &b.pitch_rate, &b.roll_rate);
+  if (auto r = m.find("rates"))
+    load_pair_interval(*r, 1.0, big, "rad/s", &b.pitch_rate, &b.roll_rate);
   if (auto r = m.find("rates_deg")) {
     load_pair_interval(*r, kDegree, big, "deg/s", &b.pitch_rate, &b.roll_rate);
   }
@@ -248,8 +250,7 @@ Superellipsoid load_obstacle(const YamlValue& v, std::size_t index) {
   ob.semi_axes = vec3(axes);
   for (int i = 0; i < 3; ++i) {
     if (!(ob.semi_axes[i] > 0.0)) {
-      axes.item(static_cast<std::size_t>(i))
-          .expected("a semi-axis > 0 [m]");
+      axes.item(static_cast<std::size_t>(i)).expected("a semi-axis > 0 [m]");
     }
   }
   if (auto e = m.find("exponents")) {
@@ -267,8 +268,8 @@ Superellipsoid load_obstacle(const YamlValue& v, std::size_t index) {
 
 void load_cost(const YamlMap& m, PlanningProblem* p) {
   const YamlValue cost = m.at("cost");
-  const std::string c = cost.choice(
-      {"min_jerk", "min_snap", "min_acceleration", "min_time", "min_effort"});
+  const std::string c =
+      cost.choice({"min_jerk", "min_snap", "min_acceleration", "min_time", "min_effort"});
   if (c == "min_acceleration" || c == "min_jerk" || c == "min_snap") {
     p->cost.kind = CostKind::kMinDerivative;
     p->cost.derivative_order = c == "min_acceleration" ? 2 : (c == "min_jerk" ? 3 : 4);
@@ -282,8 +283,7 @@ void load_cost(const YamlMap& m, PlanningProblem* p) {
     p->cost.effort_weights = vec3(wv);
     for (int i = 0; i < 3; ++i) {
       if (!(p->cost.effort_weights[i] >= 0.0)) {
-        wv.item(static_cast<std::size_t>(i))
-            .expected("a weight >= 0");
+        wv.item(static_cast<std::size_t>(i)).expected("a weight >= 0");
       }
     }
     if (p->cost.effort_weights.sum() <= 0.0) wv.expected("at least one positive weight");
@@ -304,7 +304,8 @@ void load_horizon(const YamlMap& m, PlanningProblem* p) {
     if (!(p->horizon.max > p->horizon.min)) {
       hi.expected("a maximum horizon > min = " + fmt(p->horizon.min) + " s (inverted bounds)");
     }
-    if (p->horizon.max > limits::kMaxHorizon) hi.expected("a horizon <= " + fmt(limits::kMaxHorizon) + " s");
+    if (p->horizon.max > limits::kMaxHorizon)
+      hi.expected("a horizon <= " + fmt(limits::kMaxHorizon) + " s");
     if (auto init = hm.find("initial")) {
       p->horizon.duration = init->positive();
       if (p->horizon.duration < p->horizon.min || p->horizon.duration > p->horizon.max) {
@@ -315,8 +316,9 @@ void load_horizon(const YamlMap& m, PlanningProblem* p) {
       p->horizon.duration = std::clamp(HorizonSpec{}.duration, p->horizon.min, p->horizon.max);
     }
     if (p->cost.kind == CostKind::kMinDerivative) {
-      h.fail("a free horizon {min, max, initial} needs cost min_time or min_effort (a derivative "
-             "cost always prefers the longest horizon); give a number of seconds");
+      h.fail(
+          "a free horizon {min, max, initial} needs cost min_time or min_effort (a derivative "
+          "cost always prefers the longest horizon); give a number of seconds");
     }
   } else {
     if (p->cost.kind == CostKind::kMinTime) {
@@ -324,7 +326,8 @@ void load_horizon(const YamlMap& m, PlanningProblem* p) {
     }
     p->horizon.free = false;
     p->horizon.duration = h.positive();
-    if (p->horizon.duration > limits::kMaxHorizon) h.expected("a horizon <= " + fmt(limits::kMaxHorizon) + " s");
+    if (p->horizon.duration > limits::kMaxHorizon)
+      h.expected("a horizon <= " + fmt(limits::kMaxHorizon) + " s");
   }
 }
 
@@ -332,7 +335,8 @@ void check_point_in_box(const YamlValue& src, const Eigen::Vector3d& point, cons
                         const std::string& what) {
   static const char* axis_name[3] = {"x", "y", "z"};
   for (int i = 0; i < 3; ++i) {
-    if (point[i] < b.position_min[i] - kBoxTolerance || point[i] > b.position_max[i] + kBoxTolerance) {
+    if (point[i] < b.position_min[i] - kBoxTolerance ||
+        point[i] > b.position_max[i] + kBoxTolerance) {
       src.fail("expected " + what + " inside plan.bounds.position, got " + fmt_vec(point) + " (" +
                axis_name[i] + " = " + fmt(point[i]) + " outside [" + fmt(b.position_min[i]) + ", " +
                fmt(b.position_max[i]) + "])");
@@ -380,8 +384,7 @@ void check_sizes(const YamlMap& plan, const PlanningProblem& p) {
     s.precision(2);
     s << "the NLP is too large: about " << std::scientific << nonzeros
       << " Jacobian nonzeros (limit " << limits::kMaxJacobianNonzeros << "), from " << points
-      << " collocation points, " << obstacles << " obstacles and spline order "
-      << p.spline.order;
+      << " collocation points, " << obstacles << " obstacles and spline order " << p.spline.order;
     src.fail(s.str());
   }
   const double dense = limits::verification_points(p);
@@ -394,13 +397,14 @@ void check_sizes(const YamlMap& plan, const PlanningProblem& p) {
 
 PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
                           const std::string& name, bool require_flat, PlannerOptions* tuning) {
-  const YamlMap m = v.map({"horizon", "t0", "cost", "effort_weights", "effort_quadrature_points",
-                           "spline", "collocation", "start", "goal", "bounds", "obstacles",
-                           "safety_margin", "method", "initial_guess", "solver", "verify",
-                           "screening"});
+  const YamlMap m =
+      v.map({"horizon", "t0", "cost", "effort_weights", "effort_quadrature_points", "spline",
+             "collocation", "start", "goal", "bounds", "obstacles", "safety_margin", "method",
+             "initial_guess", "solver", "verify", "screening"});
   if (auto sc = m.find("screening")) {
     const YamlMap sm = sc->map({"obstacle_distance", "lift"});
-    if (auto d = sm.find("obstacle_distance")) tuning->obstacle_screening_distance = d->non_negative();
+    if (auto d = sm.find("obstacle_distance"))
+      tuning->obstacle_screening_distance = d->non_negative();
     if (auto l = sm.find("lift")) tuning->screen_lift = l->boolean();
   }
   PlanningProblem p;
@@ -423,15 +427,17 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
                       "] (smoothness < order = " + std::to_string(p.spline.order) + ")");
     }
     p.spline.smoothness = static_cast<int>(smoothness);
-    const long long nc = KnotVector::control_point_count(p.spline.intervals, p.spline.order,
-                                                         p.spline.smoothness);
+    const long long nc =
+        KnotVector::control_point_count(p.spline.intervals, p.spline.order, p.spline.smoothness);
     if (nc > limits::kControlPoints.max) {
       s->fail("too many control points: " + std::to_string(nc) + " per axis (limit " +
               std::to_string(limits::kControlPoints.max) + ")");
     }
     if (nc < limits::kControlPoints.min) {
-      s->fail("expected at least 8 control points per axis (the 8 boundary conditions on x and "
-              "y), got N (r - s) + s = " + std::to_string(nc));
+      s->fail(
+          "expected at least 8 control points per axis (the 8 boundary conditions on x and "
+          "y), got N (r - s) + s = " +
+          std::to_string(nc));
     }
   }
   if (auto c = m.find("collocation")) {
@@ -460,7 +466,8 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
   if (auto obs = m.find("obstacles")) {
     if (!obs->is_null()) {
       const auto items = obs->items(0, limits::kMaxObstacles);
-      for (std::size_t k = 0; k < items.size(); ++k) p.obstacles.push_back(load_obstacle(items[k], k));
+      for (std::size_t k = 0; k < items.size(); ++k)
+        p.obstacles.push_back(load_obstacle(items[k], k));
     }
   }
   if (auto sm = m.find("safety_margin")) {
@@ -491,12 +498,14 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
     }
     if (auto kind = gm.find("kind")) {
       const bool waypoints = kind->choice({"straight_line", "waypoints"}) == "waypoints";
-      p.initial_guess.kind = waypoints ? InitialGuessKind::kWaypoints : InitialGuessKind::kStraightLine;
+      p.initial_guess.kind =
+          waypoints ? InitialGuessKind::kWaypoints : InitialGuessKind::kStraightLine;
       if (waypoints && p.initial_guess.waypoints.empty()) {
         ig->fail("missing required key 'waypoints' (initial_guess.kind is waypoints)");
       }
     }
-    if (auto ms = gm.find("multi_start")) p.initial_guess.multi_start = integer_in(*ms, limits::kMultiStart);
+    if (auto ms = gm.find("multi_start"))
+      p.initial_guess.multi_start = integer_in(*ms, limits::kMultiStart);
     if (auto seed = gm.find("seed")) {
       p.initial_guess.seed = static_cast<unsigned>(seed->integer(0, 4294967295LL));
     }
@@ -512,7 +521,8 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
       p.solver.max_iterations = integer_in(*it, limits::kSolverIterations);
     }
     if (auto t = sm.find("max_seconds")) p.solver.max_seconds = t->positive();
-    if (auto pl = sm.find("print_level")) p.solver.print_level = integer_in(*pl, limits::kPrintLevel);
+    if (auto pl = sm.find("print_level"))
+      p.solver.print_level = integer_in(*pl, limits::kPrintLevel);
     if (auto a = sm.find("nlopt_algorithm")) {
       p.solver.nlopt_algorithm = a->choice(names(nlp::kNloptAlgorithms));
     }
@@ -528,16 +538,18 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
     }
   }
   if (auto vs = m.find("verify")) {
-    const YamlMap vm = vs->map({"points_per_interval", "refine", "max_refinements", "tolerance",
-                                "on_violation"});
+    const YamlMap vm =
+        vs->map({"points_per_interval", "refine", "max_refinements", "tolerance", "on_violation"});
     if (auto n = vm.find("points_per_interval")) {
       p.verify.points_per_interval = integer_in(*n, limits::kPointsPerInterval);
     }
     if (auto r = vm.find("refine")) p.verify.refine = r->boolean();
-    if (auto r = vm.find("max_refinements")) p.verify.max_refinements = integer_in(*r, limits::kMaxRefinements);
+    if (auto r = vm.find("max_refinements"))
+      p.verify.max_refinements = integer_in(*r, limits::kMaxRefinements);
     if (auto t = vm.find("tolerance")) p.verify.tolerance = t->non_negative();
     if (auto o = vm.find("on_violation")) {
-      p.verify.on_violation = o->choice({"fail", "warn"}) == "fail" ? OnViolation::kFail : OnViolation::kWarn;
+      p.verify.on_violation =
+          o->choice({"fail", "warn"}) == "fail" ? OnViolation::kFail : OnViolation::kWarn;
     }
   }
 
@@ -553,13 +565,15 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
   check_angles_in_bounds(start_rates, p.bounds.pitch_rate, p.bounds.roll_rate, "rate");
   check_angles_in_bounds(goal_rates, p.bounds.pitch_rate, p.bounds.roll_rate, "rate");
   if (p.start.velocity.norm() > p.bounds.max_speed) {
-    m.at("start").map({"position", "velocity", "attitude", "attitude_deg", "rates", "rates_deg"})
+    m.at("start")
+        .map({"position", "velocity", "attitude", "attitude_deg", "rates", "rates_deg"})
         .at("velocity")
         .fail("expected a speed <= plan.bounds.speed.max = " + fmt(p.bounds.max_speed) +
               " m/s, got " + fmt(p.start.velocity.norm()));
   }
   if (p.goal.velocity.norm() > p.bounds.max_speed) {
-    m.at("goal").map({"position", "velocity", "attitude", "attitude_deg", "rates", "rates_deg"})
+    m.at("goal")
+        .map({"position", "velocity", "attitude", "attitude_deg", "rates", "rates_deg"})
         .at("velocity")
         .fail("expected a speed <= plan.bounds.speed.max = " + fmt(p.bounds.max_speed) +
               " m/s, got " + fmt(p.goal.velocity.norm()));
@@ -577,7 +591,8 @@ std::vector<std::complex<double>> pole_list(const YamlValue& v, std::size_t max_
     if (item.is_sequence()) {
       const Eigen::Vector2d ri = item.numbers(2);
       if (!(ri[0] < 0.0)) item.expected("a pole pair [re, im] with re < 0 (Hurwitz)");
-      if (ri[1] == 0.0) item.expected("a pole pair [re, im] with im != 0 (a number for a real pole)");
+      if (ri[1] == 0.0)
+        item.expected("a pole pair [re, im] with im != 0 (a number for a real pole)");
       poles.emplace_back(ri[0], ri[1]);
       poles.emplace_back(ri[0], -ri[1]);
     } else {
@@ -594,7 +609,8 @@ template <std::size_t N>
 std::array<double, N> gains_from_poles(const YamlValue& v) {
   const std::vector<std::complex<double>> poles = pole_list(v, N);
   if (poles.size() != N) {
-    v.expected(std::to_string(N) + " poles (numbers for real poles, [re, im] for a conjugate pair)");
+    v.expected(std::to_string(N) +
+               " poles (numbers for real poles, [re, im] for a conjugate pair)");
   }
   std::array<std::complex<double>, N> p{};
   std::copy(poles.begin(), poles.end(), p.begin());
@@ -624,8 +640,8 @@ std::array<double, N> gain_list(const YamlValue& v) {
 }
 
 State load_offset(const YamlValue& v) {
-  const YamlMap m = v.map({"position", "velocity", "attitude", "attitude_deg", "rates",
-                           "rates_deg"});
+  const YamlMap m =
+      v.map({"position", "velocity", "attitude", "attitude_deg", "rates", "rates_deg"});
   using namespace state_index;
   State x = State::Zero();
   if (auto p = m.find("position")) {
@@ -670,8 +686,8 @@ void load_plant(const YamlValue& v, double horizon_hint, TrackSpec* t) {
         for (double t : probes) {
           const double value = expression(t);
           if (!std::isfinite(value)) {
-            e->fail("expected an expression with finite values, got '" + text + "' = " +
-                    fmt(value) + " at t = " + fmt(t) + " s");
+            e->fail("expected an expression with finite values, got '" + text +
+                    "' = " + fmt(value) + " at t = " + fmt(t) + " s");
           }
         }
       } catch (const InputError&) {
@@ -687,13 +703,14 @@ void load_plant(const YamlValue& v, double horizon_hint, TrackSpec* t) {
     }
   }
   if (auto n = m.find("noise")) {
-    const YamlMap nm = n->map({"position", "velocity", "attitude", "attitude_deg", "rates",
-                               "rates_deg", "seed", "rate"});
+    const YamlMap nm = n->map(
+        {"position", "velocity", "attitude", "attitude_deg", "rates", "rates_deg", "seed", "rate"});
     if (auto p = nm.find("position")) t->plant.noise.position = p->non_negative();
     if (auto p = nm.find("velocity")) t->plant.noise.velocity = p->non_negative();
     if (auto a = angle_scalar(nm, "attitude")) t->plant.noise.attitude = *a;
     if (auto r = angle_scalar(nm, "rates")) t->plant.noise.rates = *r;
-    if (auto s = nm.find("seed")) t->plant.noise.seed = static_cast<unsigned>(s->integer(0, 4294967295LL));
+    if (auto s = nm.find("seed"))
+      t->plant.noise.seed = static_cast<unsigned>(s->integer(0, 4294967295LL));
     if (auto r = nm.find("rate")) t->plant.noise.rate = r->positive();
   }
   if (auto o = m.find("initial_offset")) t->plant.initial_offset = load_offset(*o);
@@ -734,7 +751,8 @@ void load_integrator(const YamlValue& v, TrackSpec* t) {
 ObserverChannelOptions load_observer_channel(const YamlValue& v, ObserverChannelOptions o) {
   const YamlMap m = v.map({"bandwidth", "poles", "order"});
   m.exclusive("bandwidth", "poles");
-  if (auto order = m.find("order")) o.order = static_cast<int>(order->integer(1, kMaxObserverOrder));
+  if (auto order = m.find("order"))
+    o.order = static_cast<int>(order->integer(1, kMaxObserverOrder));
   if (auto b = m.find("bandwidth")) {
     o.bandwidth = b->positive();
     o.poles_given = false;
@@ -780,7 +798,8 @@ ObserverOptions load_observer(const YamlValue& v) {
       }
     }
   }
-  if (auto t = m.find("translational")) o.translational = load_observer_channel(*t, o.translational);
+  if (auto t = m.find("translational"))
+    o.translational = load_observer_channel(*t, o.translational);
   if (auto r = m.find("rotational")) o.rotational = load_observer_channel(*r, o.rotational);
   return o;
 }
@@ -824,8 +843,8 @@ TrackSpec load_track(const YamlValue& v, const PlanningProblem* plan,
         return k == ControllerKind::kRobustFeedback || k == ControllerKind::kRobustFeedforward;
       });
   if (auto r = m.find("robust")) {
-    const YamlMap rm = r->map({"alpha", "beta", "epsilon", "Q", "form", "saturation",
-                               "derivatives", "loop_max_iterations", "loop_tolerance"});
+    const YamlMap rm = r->map({"alpha", "beta", "epsilon", "Q", "form", "saturation", "derivatives",
+                               "loop_max_iterations", "loop_tolerance"});
     auto& ro = t.controller.robust;
     if (auto a = rm.find("alpha")) {
       ro.alpha = a->number();
@@ -849,7 +868,8 @@ TrackSpec load_track(const YamlValue& v, const PlanningProblem* plan,
       }
     }
     if (auto f = rm.find("form")) {
-      ro.form = f->choice({"per_axis", "vector"}) == "vector" ? RobustForm::kVector : RobustForm::kPerAxis;
+      ro.form = f->choice({"per_axis", "vector"}) == "vector" ? RobustForm::kVector
+                                                              : RobustForm::kPerAxis;
     }
     if (auto s = rm.find("saturation")) {
       ro.saturation = s->choice({"boundary_layer", "smooth"}) == "smooth"
@@ -861,8 +881,9 @@ TrackSpec load_track(const YamlValue& v, const PlanningProblem* plan,
     }
     if (auto tol = rm.find("loop_tolerance")) ro.loop_tolerance = tol->positive();
     if (auto d = rm.find("derivatives")) {
-      ro.derivatives = d->choice({"error_model", "zero"}) == "zero" ? RobustDerivatives::kZero
-                                                                    : RobustDerivatives::kErrorModel;
+      ro.derivatives = d->choice({"error_model", "zero"}) == "zero"
+                           ? RobustDerivatives::kZero
+                           : RobustDerivatives::kErrorModel;
     }
   } else if (robust_needed) {
     m.self().fail("missing required key 'robust' (with an explicit beta) for controllers rfb/rff");
@@ -873,11 +894,12 @@ TrackSpec load_track(const YamlValue& v, const PlanningProblem* plan,
             ? FeedforwardReconstruction::kAppliedThrust
             : FeedforwardReconstruction::kQuasiStatic;
   }
-  const double horizon_hint = plan ? (plan->horizon.free ? plan->horizon.max : plan->horizon.duration)
-                                   : 10.0;
+  const double horizon_hint =
+      plan ? (plan->horizon.free ? plan->horizon.max : plan->horizon.duration) : 10.0;
   if (auto o = m.find("observer")) t.observer = load_observer(*o);
   if (auto f = m.find("fail_on_collision")) t.fail_on_collision = f->boolean();
-  if (auto h = m.find("hover_before")) t.simulation.hover_before = h->number_in(0.0, 3600.0, "a duration [s]");
+  if (auto h = m.find("hover_before"))
+    t.simulation.hover_before = h->number_in(0.0, 3600.0, "a duration [s]");
   if (auto p = m.find("plant")) load_plant(*p, horizon_hint, &t);
   if (auto i = m.find("integrator")) load_integrator(*i, &t);
   if (auto d = m.find("divergence_limit")) t.simulation.divergence_limit = d->positive();
@@ -912,8 +934,9 @@ TrackSpec load_track(const YamlValue& v, const PlanningProblem* plan,
 
 Scenario load_root(const YamlValue& root, const std::string& file, const LoadOptions& options) {
   if (root.is_null()) {
-    root.fail("expected a scenario (a mapping with keys name, vehicle, plan, track), got an empty "
-              "document");
+    root.fail(
+        "expected a scenario (a mapping with keys name, vehicle, plan, track), got an empty "
+        "document");
   }
   const YamlMap m = root.map({"name", "description", "vehicle", "plan", "track"});
   Scenario s;

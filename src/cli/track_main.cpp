@@ -129,7 +129,8 @@ int run(int argc, char** argv) {
       ->check(CLI::IsMember({"ipopt", "nlopt"}));
   app.add_flag("-q,--quiet", quiet, "print nothing on success");
   bool verbose = false;
-  app.add_flag("-v,--verbose", verbose, "print the planner's progress (one line per solve) on stderr");
+  app.add_flag("-v,--verbose", verbose,
+               "print the planner's progress (one line per solve) on stderr");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -157,10 +158,12 @@ int run(int argc, char** argv) {
     if (!plan_file.empty()) {
       loaded = cli::read_plan_file(plan_file);
       if (loaded.status == "unverified") {
-        cli::print_warning(plan_file + ": the plan is UNVERIFIED (it violates a constraint between "
+        cli::print_warning(plan_file +
+                           ": the plan is UNVERIFIED (it violates a constraint between "
                            "collocation points)");
       } else if (loaded.status == "samples") {
-        cli::print_warning(plan_file + ": reference rebuilt from CSV samples (C4 interpolation); "
+        cli::print_warning(plan_file +
+                           ": reference rebuilt from CSV samples (C4 interpolation); "
                            "a plan summary (--summary plan.json) reloads the plan exactly");
       }
     }
@@ -190,8 +193,8 @@ int run(int argc, char** argv) {
       cli::print_error(scenario.file + ": the planner rejected the problem: " + planned.message);
       return cli::kExitBadInput;
     }
-    const bool usable = planned.status == PlanStatus::kVerified ||
-                        planned.status == PlanStatus::kUnverified;
+    const bool usable =
+        planned.status == PlanStatus::kVerified || planned.status == PlanStatus::kUnverified;
     if (!usable || !planned.trajectory.is_bspline()) {
       std::cout << cli::plan_report_text(scenario, planned, plan_info);
       cli::print_error(scenario.file + ": planning failed: " +
@@ -231,17 +234,18 @@ int run(int argc, char** argv) {
     std::error_code ec;
     fs::create_directories(out_dir, ec);
     if (!fs::is_directory(out_dir)) {
-      throw flatquad::Error("cannot create the output directory '" + out_dir + "': " + ec.message());
+      throw flatquad::Error("cannot create the output directory '" + out_dir +
+                            "': " + ec.message());
     }
     for (const auto& o : outcomes) {
-      cli::write_file_atomically(
-          o.csv_path, cli::track_csv(o.result, o.controller, scenario.problem.vehicle));
+      cli::write_file_atomically(o.csv_path,
+                                 cli::track_csv(o.result, o.controller, scenario.problem.vehicle));
     }
     const std::string summary_path = (fs::path(out_dir) / "summary.json").string();
     cli::write_file_atomically(
-        summary_path, track_summary_json(scenario, outcomes, reference, plan_file,
-                                         have_planned ? &planned : nullptr, plan_info,
-                                         loaded.status));
+        summary_path,
+        track_summary_json(scenario, outcomes, reference, plan_file,
+                           have_planned ? &planned : nullptr, plan_info, loaded.status));
   } catch (const flatquad::Error& e) {
     cli::print_error(e.what());
     return cli::kExitFailure;
@@ -275,9 +279,9 @@ int run(int argc, char** argv) {
       const flatquad::State& X = o.result.failure_state;
       std::string state;
       for (int i = 0; i < 10; ++i) state += (i ? ", " : "") + cli::format_number(X[i]);
-      cli::print_error(name + ": tracking failed at t = " +
-                       cli::format_number(o.result.failure_time) + " s: " + o.status() + ": " +
-                       o.result.message + "; state [" + state + "]");
+      cli::print_error(name +
+                       ": tracking failed at t = " + cli::format_number(o.result.failure_time) +
+                       " s: " + o.status() + ": " + o.result.message + "; state [" + state + "]");
     }
   }
   return all_ok ? cli::kExitOk : cli::kExitFailure;

@@ -109,9 +109,9 @@ void write_clearance_json(JsonWriter& j, const FlownPathClearance& c) {
 
 std::string track_table(const std::vector<TrackOutcome>& outcomes) {
   const std::vector<std::string> header{
-      "ctrl",    "rms ex",  "rms ey",  "rms ez", "rms 3d", "max ex", "max ey", "max ez",
-      "max 3d",  "rms ev",  "max|u1|", "max|u2|", "max|u3|", "effort", "clear",  "steps",  "rhs",
-      "setups",  "errfail", "nlfail",  "status"};
+      "ctrl",   "rms ex", "rms ey", "rms ez",  "rms 3d",  "max ex",  "max ey",
+      "max ez", "max 3d", "rms ev", "max|u1|", "max|u2|", "max|u3|", "effort",
+      "clear",  "steps",  "rhs",    "setups",  "errfail", "nlfail",  "status"};
   std::vector<std::vector<std::string>> rows;
   for (const auto& o : outcomes) {
     const TrackingMetrics& m = o.result.metrics;
@@ -123,16 +123,27 @@ std::string track_table(const std::vector<TrackOutcome>& outcomes) {
       rows.push_back(row);
       continue;
     }
-    rows.push_back({to_string(o.controller), cell(m.rms_error[0]), cell(m.rms_error[1]),
-                    cell(m.rms_error[2]), cell(m.rms_error_3d), cell(m.max_abs_error[0]),
-                    cell(m.max_abs_error[1]), cell(m.max_abs_error[2]), cell(m.max_error_3d),
-                    cell(m.rms_velocity_error), cell(m.max_abs_input[0]),
-                    cell(m.max_abs_input[1]), cell(m.max_abs_input[2]),
-                    cell(m.control_effort_total), clearance_cell(o.clearance),
+    rows.push_back({to_string(o.controller),
+                    cell(m.rms_error[0]),
+                    cell(m.rms_error[1]),
+                    cell(m.rms_error[2]),
+                    cell(m.rms_error_3d),
+                    cell(m.max_abs_error[0]),
+                    cell(m.max_abs_error[1]),
+                    cell(m.max_abs_error[2]),
+                    cell(m.max_error_3d),
+                    cell(m.rms_velocity_error),
+                    cell(m.max_abs_input[0]),
+                    cell(m.max_abs_input[1]),
+                    cell(m.max_abs_input[2]),
+                    cell(m.control_effort_total),
+                    clearance_cell(o.clearance),
                     std::to_string(s.steps),
-                    std::to_string(s.rhs_evaluations), std::to_string(s.linear_solver_setups),
+                    std::to_string(s.rhs_evaluations),
+                    std::to_string(s.linear_solver_setups),
                     std::to_string(s.error_test_failures),
-                    std::to_string(s.nonlinear_convergence_failures), o.status()});
+                    std::to_string(s.nonlinear_convergence_failures),
+                    o.status()});
   }
   std::vector<std::size_t> width(header.size());
   for (std::size_t c = 0; c < header.size(); ++c) {
@@ -151,9 +162,10 @@ std::string track_table(const std::vector<TrackOutcome>& outcomes) {
   };
   std::string out = line(header);
   for (const auto& r : rows) out += line(r);
-  out += "errors [m], velocity error [m/s], inputs [N, N m, N m], effort = integral of "
-         "u1^2 + u2^2 + u3^2 dt, clear = the flown path's smallest distance to a nominal "
-         "obstacle surface [m] (negative: inside)\n";
+  out +=
+      "errors [m], velocity error [m/s], inputs [N, N m, N m], effort = integral of "
+      "u1^2 + u2^2 + u3^2 dt, clear = the flown path's smallest distance to a nominal "
+      "obstacle surface [m] (negative: inside)\n";
   return out;
 }
 

@@ -6,9 +6,9 @@
 #include <vector>
 
 #include "flatquad/control/controller_options.hpp"
-#include "flatquad/trajectory/flat_trajectory.hpp"
 #include "flatquad/simulation/closed_loop.hpp"
 #include "flatquad/simulation/flown_path_clearance.hpp"
+#include "flatquad/trajectory/flat_trajectory.hpp"
 
 namespace flatquad::cli {
 

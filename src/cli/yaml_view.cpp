@@ -268,8 +268,9 @@ Eigen::VectorXd YamlValue::numbers(int n) const {
   if (node_.size() != static_cast<std::size_t>(n)) expected(what);
   Eigen::VectorXd v(n);
   for (int i = 0; i < n; ++i) {
-    YamlValue item(node_[static_cast<std::size_t>(i)], item_path(path_, static_cast<std::size_t>(i)),
-                   file_, location_mark_or(node_.Mark()));
+    YamlValue item(node_[static_cast<std::size_t>(i)],
+                   item_path(path_, static_cast<std::size_t>(i)), file_,
+                   location_mark_or(node_.Mark()));
     v[i] = item.number();
   }
   return v;
@@ -349,8 +350,7 @@ YamlMap::YamlMap(const YamlValue& self, const std::vector<std::string>& allowed,
         child_key.fail("duplicate key (first given at line " + std::to_string(first.line) + ")");
       }
     }
-    entries_.emplace_back(name, YamlValue(it->second, path,
-                                          self.file_ptr(),
+    entries_.emplace_back(name, YamlValue(it->second, path, self.file_ptr(),
                                           key_mark.line >= 0 ? key_mark : self.node().Mark()));
   }
 }
@@ -413,8 +413,8 @@ void check_text(const std::string& text, const std::string& file) {
   std::size_t i = 0;
   auto bad = [&](const std::string& why) {
     throw InputError(SourceLocation{file, line, column},
-                     "(top level): expected a UTF-8 text file, got " + why + " (byte " + std::to_string(i) +
-                         "); is this a binary file?");
+                     "(top level): expected a UTF-8 text file, got " + why + " (byte " +
+                         std::to_string(i) + "); is this a binary file?");
   };
   while (i < text.size()) {
     const unsigned char c = static_cast<unsigned char>(text[i]);
@@ -439,7 +439,8 @@ void check_text(const std::string& text, const std::string& file) {
     }
     if (extra > 0 && i + extra >= text.size()) bad("a truncated UTF-8 sequence");
     for (std::size_t k = 1; k <= extra; ++k) {
-      if ((static_cast<unsigned char>(text[i + k]) & 0xc0) != 0x80) bad("an invalid UTF-8 sequence");
+      if ((static_cast<unsigned char>(text[i + k]) & 0xc0) != 0x80)
+        bad("an invalid UTF-8 sequence");
     }
     i += extra + 1;
     ++column;
@@ -505,8 +506,8 @@ YamlValue parse_document(const std::string& text, const std::string& file) {
       where.column = e.mark.column + 1;
     }
     const std::string near = where.line > 0 ? enclosing_keys(text, where.line) : "";
-    throw InputError(where, (near.empty() ? std::string("(top level)") : near) +
-                                ": not valid YAML: " + e.msg);
+    throw InputError(
+        where, (near.empty() ? std::string("(top level)") : near) + ": not valid YAML: " + e.msg);
   }
   return YamlValue(root, "", std::make_shared<const std::string>(file), YAML::Mark());
 }

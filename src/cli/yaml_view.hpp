@@ -14,8 +14,8 @@
 #include <utility>
 #include <vector>
 
-#include <Eigen/Core>
 #include <yaml-cpp/yaml.h>
+#include <Eigen/Core>
 
 #include "input_error.hpp"
 
@@ -117,8 +117,7 @@ class YamlMap {
 /// Reads a whole text file of at most `max_bytes`; `what` names the kind of file in messages
 /// ("scenario file", "plan file"). Throws InputError when it cannot be read, is too large or is
 /// not text (see check_text).
-std::string read_text_file(const std::string& path, const std::string& what,
-                           std::size_t max_bytes);
+std::string read_text_file(const std::string& path, const std::string& what, std::size_t max_bytes);
 
 /// Rejects text that is not plausible UTF-8 (NUL bytes, invalid sequences, other control
 /// characters) with the line and column of the first bad byte.
@@ -128,7 +127,8 @@ void check_text(const std::string& text, const std::string& file);
 /// root value has the empty path.
 YamlValue parse_document(const std::string& text, const std::string& file);
 
-/// Child path helpers: "plan" + "spline" = "plan.spline"; "plan.obstacles" + 2 = "plan.obstacles[2]".
+/// Child path helpers: "plan" + "spline" = "plan.spline"; "plan.obstacles" + 2 =
+/// "plan.obstacles[2]".
 std::string child_path(const std::string& parent, const std::string& key);
 std::string item_path(const std::string& parent, std::size_t index);
 

@@ -52,19 +52,24 @@ void check_against_finite_differences(F f, std::array<double, kN> x, double tol_
 }
 
 TEST(Dual2, ElementaryFunctionsMatchFiniteDifferences) {
+  using flatquad::autodiff::pow_abs;
   using std::asin, std::atan, std::atan2, std::cos, std::exp, std::log, std::sin, std::sqrt,
       std::tan;
-  using flatquad::autodiff::pow_abs;
   const std::array<double, kN> x{0.3, -0.7, 1.4};
   check_against_finite_differences([](auto a) { return a[0] * a[1] + a[2] / a[0]; }, x, 1e-8, 1e-5);
   check_against_finite_differences([](auto a) { return sqrt(a[2] * a[2] + a[0]); }, x, 1e-8, 1e-5);
-  check_against_finite_differences([](auto a) { return sin(a[0] * a[1]) + cos(a[2]); }, x, 1e-8, 1e-5);
-  check_against_finite_differences([](auto a) { return tan(a[0]) * exp(a[1]) - log(a[2]); }, x, 1e-8, 1e-5);
-  check_against_finite_differences([](auto a) { return atan(a[0] * a[2]) + asin(a[1] / 2.0); }, x, 1e-8, 1e-5);
+  check_against_finite_differences([](auto a) { return sin(a[0] * a[1]) + cos(a[2]); }, x, 1e-8,
+                                   1e-5);
+  check_against_finite_differences([](auto a) { return tan(a[0]) * exp(a[1]) - log(a[2]); }, x,
+                                   1e-8, 1e-5);
+  check_against_finite_differences([](auto a) { return atan(a[0] * a[2]) + asin(a[1] / 2.0); }, x,
+                                   1e-8, 1e-5);
   check_against_finite_differences([](auto a) { return atan2(a[1], a[2] - a[0]); }, x, 1e-8, 1e-5);
   check_against_finite_differences([](auto a) { return atan2(-a[0], a[1]); }, x, 1e-8, 1e-5);
-  check_against_finite_differences([](auto a) { return pow_abs(a[1], 10.0) + pow_abs(a[2] - 1.0, 2.5); }, x, 1e-8, 1e-5);
-  check_against_finite_differences([](auto a) { return 3.0 / (a[0] - a[1]) - 2.0 * a[2] + 1.0; }, x, 1e-8, 1e-5);
+  check_against_finite_differences(
+      [](auto a) { return pow_abs(a[1], 10.0) + pow_abs(a[2] - 1.0, 2.5); }, x, 1e-8, 1e-5);
+  check_against_finite_differences([](auto a) { return 3.0 / (a[0] - a[1]) - 2.0 * a[2] + 1.0; }, x,
+                                   1e-8, 1e-5);
 }
 
 TEST(Dual2, RandomCompositesMatchFiniteDifferences) {

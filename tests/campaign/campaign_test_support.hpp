@@ -56,7 +56,8 @@ inline YAML::Node without_timing_keys(const YAML::Node& n) {
   if (n.IsMap()) {
     YAML::Node out(YAML::NodeType::Map);
     for (const auto& kv : n) {
-      if (!is_timing_key(kv.first.Scalar())) out[kv.first.Scalar()] = without_timing_keys(kv.second);
+      if (!is_timing_key(kv.first.Scalar()))
+        out[kv.first.Scalar()] = without_timing_keys(kv.second);
     }
     return out;
   }

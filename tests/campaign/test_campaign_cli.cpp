@@ -35,8 +35,8 @@ sample:
 
 struct BadCase {
   std::string name;
-  std::string text;                  // campaign file
-  std::vector<std::string> args;     // after the file and -o
+  std::string text;                   // campaign file
+  std::vector<std::string> args;      // after the file and -o
   std::vector<std::string> expected;  // substrings of stderr
 };
 
@@ -50,38 +50,58 @@ TEST(CampaignCli, BadInputExitsWithTwoAndNamesTheKey) {
     write_file(tmp / "bad-base.yaml", b);
   }
   const std::vector<BadCase> cases{
-      {"unknown key path", campaign_text("sample:\n  vehicle.masss: {uniform: [0.4, 0.6]}\n"), {},
+      {"unknown key path",
+       campaign_text("sample:\n  vehicle.masss: {uniform: [0.4, 0.6]}\n"),
+       {},
        {"campaign.yaml:7:", "sample.vehicle.masss", "unknown key", "did you mean 'mass'"}},
       {"index past the end",
-       campaign_text("sample:\n  plan.goal.position[3]: {uniform: [0, 1]}\n", "plan_and_track"), {},
+       campaign_text("sample:\n  plan.goal.position[3]: {uniform: [0, 1]}\n", "plan_and_track"),
+       {},
        {"campaign.yaml:7:", "sample.plan.goal.position[3]", "past the end"}},
-      {"key below a scalar", campaign_text("sample:\n  vehicle.mass.x: {uniform: [0, 1]}\n"), {},
+      {"key below a scalar",
+       campaign_text("sample:\n  vehicle.mass.x: {uniform: [0, 1]}\n"),
+       {},
        {"sample.vehicle.mass.x", "scalar"}},
-      {"bad key path syntax", campaign_text("sample:\n  vehicle..mass: {uniform: [0, 1]}\n"), {},
+      {"bad key path syntax",
+       campaign_text("sample:\n  vehicle..mass: {uniform: [0, 1]}\n"),
+       {},
        {"sample.vehicle..mass", "invalid key path"}},
-      {"std < 0", campaign_text("sample:\n  vehicle.mass: {normal: {mean: 0.5, std: -0.1}}\n"), {},
+      {"std < 0",
+       campaign_text("sample:\n  vehicle.mass: {normal: {mean: 0.5, std: -0.1}}\n"),
+       {},
        {"campaign.yaml:7:", "sample.vehicle.mass.normal.std", "standard deviation >= 0", "-0.1"}},
-      {"sigma < 0", campaign_text("sample:\n  vehicle.mass: {lognormal: {mu: 0, sigma: -1}}\n"), {},
+      {"sigma < 0",
+       campaign_text("sample:\n  vehicle.mass: {lognormal: {mu: 0, sigma: -1}}\n"),
+       {},
        {"sample.vehicle.mass.lognormal.sigma", ">= 0"}},
-      {"uniform lo > hi", campaign_text("sample:\n  vehicle.mass: {uniform: [0.6, 0.4]}\n"), {},
+      {"uniform lo > hi",
+       campaign_text("sample:\n  vehicle.mass: {uniform: [0.6, 0.4]}\n"),
+       {},
        {"sample.vehicle.mass.uniform[1]", "upper bound >= the lower bound 0.6"}},
       {"truncate lo > hi",
        campaign_text("sample:\n  vehicle.mass: {normal: {mean: 0.5, std: 1}, truncate: [1, 0]}\n"),
        {},
        {"sample.vehicle.mass.truncate[1]", "upper bound >= the lower bound 1"}},
       {"truncate of probability 0",
-       campaign_text("sample:\n  vehicle.mass: {normal: {mean: 0.5, std: 0.01}, truncate: [2, 3]}\n"),
+       campaign_text(
+           "sample:\n  vehicle.mass: {normal: {mean: 0.5, std: 0.01}, truncate: [2, 3]}\n"),
        {},
        {"sample.vehicle.mass.truncate", "probability 0"}},
-      {"empty choice", campaign_text("sample:\n  vehicle.mass: {choice: []}\n"), {},
+      {"empty choice",
+       campaign_text("sample:\n  vehicle.mass: {choice: []}\n"),
+       {},
        {"sample.vehicle.mass.choice", "expected a list of 1 to", "an empty list"}},
       {"two distributions",
-       campaign_text("sample:\n  vehicle.mass: {uniform: [0, 1], choice: [1]}\n"), {},
+       campaign_text("sample:\n  vehicle.mass: {uniform: [0, 1], choice: [1]}\n"),
+       {},
        {"sample.vehicle.mass", "expected one distribution"}},
-      {"unknown distribution", campaign_text("sample:\n  vehicle.mass: {gauss: [0, 1]}\n"), {},
+      {"unknown distribution",
+       campaign_text("sample:\n  vehicle.mass: {gauss: [0, 1]}\n"),
+       {},
        {"sample.vehicle.mass.gauss", "unknown key"}},
       {"a choice the loader refuses",
-       campaign_text("sample:\n  vehicle.mass: {choice: [0.5, heavy]}\n"), {},
+       campaign_text("sample:\n  vehicle.mass: {choice: [0.5, heavy]}\n"),
+       {},
        {"campaign.yaml:7:", "sample.vehicle.mass", "heavy", "expected a number"}},
       {"runs 0", campaign_text("", "track", 0), {}, {"campaign.yaml:4:", "runs", "[1, "}},
       {"runs < 0", campaign_text("", "track", -3), {}, {"runs", "-3"}},
@@ -95,51 +115,91 @@ TEST(CampaignCli, BadInputExitsWithTwoAndNamesTheKey) {
       {"--jobs 0", campaign_text(""), {"--jobs", "0"}, {"--jobs"}},
       {"--seed -1", campaign_text(""), {"--seed", "-1"}, {"--seed"}},
       {"seed: words", campaign_text("") + "", {}, {}},  // placeholder replaced below
-      {"parameter t", campaign_text("parameters:\n  t: {uniform: [0, 1]}\n"), {},
+      {"parameter t",
+       campaign_text("parameters:\n  t: {uniform: [0, 1]}\n"),
+       {},
        {"campaign.yaml:7:", "parameters.t", "shadows", "time"}},
-      {"parameter pi", campaign_text("parameters:\n  pi: {uniform: [0, 1]}\n"), {},
+      {"parameter pi",
+       campaign_text("parameters:\n  pi: {uniform: [0, 1]}\n"),
+       {},
        {"parameters.pi", "shadows"}},
-      {"parameter e", campaign_text("parameters:\n  e: {uniform: [0, 1]}\n"), {},
+      {"parameter e",
+       campaign_text("parameters:\n  e: {uniform: [0, 1]}\n"),
+       {},
        {"parameters.e", "shadows"}},
-      {"parameter sin", campaign_text("parameters:\n  sin: {uniform: [0, 1]}\n"), {},
+      {"parameter sin",
+       campaign_text("parameters:\n  sin: {uniform: [0, 1]}\n"),
+       {},
        {"parameters.sin", "built-in function"}},
-      {"parameter not a name", campaign_text("parameters:\n  2x: {uniform: [0, 1]}\n"), {},
+      {"parameter not a name",
+       campaign_text("parameters:\n  2x: {uniform: [0, 1]}\n"),
+       {},
        {"parameters.2x", "starts with a letter"}},
-      {"parameter choice", campaign_text("parameters:\n  A: {choice: [1, 2]}\n"), {},
+      {"parameter choice",
+       campaign_text("parameters:\n  A: {choice: [1, 2]}\n"),
+       {},
        {"parameters.A.choice", "must be a number"}},
       {"an expression with an unknown name",
-       campaign_text("set: {track.plant.disturbances.x: \"B*cos(t)\"}\nparameters:\n  A: {uniform: [0, 1]}\n"),
-       {}, {"campaign.yaml:6:", "set.track.plant.disturbances.x", "\"B\"", "t, pi, e and A"}},
-      {"parameters in mode plan", campaign_text("parameters:\n  A: {uniform: [0, 1]}\n", "plan"), {},
+       campaign_text("set: {track.plant.disturbances.x: \"B*cos(t)\"}\nparameters:\n  A: {uniform: "
+                     "[0, 1]}\n"),
+       {},
+       {"campaign.yaml:6:", "set.track.plant.disturbances.x", "\"B\"", "t, pi, e and A"}},
+      {"parameters in mode plan",
+       campaign_text("parameters:\n  A: {uniform: [0, 1]}\n", "plan"),
+       {},
        {"parameters", "mode plan"}},
-      {"a plan key in mode track", campaign_text("sample:\n  plan.goal.position[0]: {uniform: [1, 2]}\n"),
-       {}, {"sample.plan.goal.position[0]", "mode track"}},
-      {"a track key in mode plan", campaign_text("sample:\n  track.robust.beta: {uniform: [1, 2]}\n", "plan"),
-       {}, {"sample.track.robust.beta", "mode plan"}},
-      {"sampled controllers", campaign_text("sample:\n  track.controllers: {choice: [fb]}\n"), {},
+      {"a plan key in mode track",
+       campaign_text("sample:\n  plan.goal.position[0]: {uniform: [1, 2]}\n"),
+       {},
+       {"sample.plan.goal.position[0]", "mode track"}},
+      {"a track key in mode plan",
+       campaign_text("sample:\n  track.robust.beta: {uniform: [1, 2]}\n", "plan"),
+       {},
+       {"sample.track.robust.beta", "mode plan"}},
+      {"sampled controllers",
+       campaign_text("sample:\n  track.controllers: {choice: [fb]}\n"),
+       {},
        {"sample.track.controllers", "not sampled"}},
       {"overlapping keys",
-       campaign_text("sample:\n  plan.goal.position: {choice: [1]}\n  plan.goal.position[1]: {uniform: [0, 1]}\n",
+       campaign_text("sample:\n  plan.goal.position: {choice: [1]}\n  plan.goal.position[1]: "
+                     "{uniform: [0, 1]}\n",
                      "plan"),
-       {}, {"sample.plan.goal.position[1]", "overlaps"}},
-      {"unknown top-level key", campaign_text("sampel: {}\n"), {}, {"sampel", "did you mean 'sample'"}},
-      {"unknown set key", campaign_text("set: {vehicle.colour: red}\n"), {},
+       {},
+       {"sample.plan.goal.position[1]", "overlaps"}},
+      {"unknown top-level key",
+       campaign_text("sampel: {}\n"),
+       {},
+       {"sampel", "did you mean 'sample'"}},
+      {"unknown set key",
+       campaign_text("set: {vehicle.colour: red}\n"),
+       {},
        {"set.vehicle.colour", "unknown key"}},
-      {"missing base", "base: nowhere.yaml\nmode: track\nruns: 3\n", {},
+      {"missing base",
+       "base: nowhere.yaml\nmode: track\nruns: 3\n",
+       {},
        {"campaign.yaml:1:", "base", "nowhere.yaml"}},
-      {"base with an error", "base: bad-base.yaml\nmode: track\nruns: 3\n", {},
+      {"base with an error",
+       "base: bad-base.yaml\nmode: track\nruns: 3\n",
+       {},
        {"bad-base.yaml:", "vehicle.mass", "expected a number > 0"}},
       {"inline base with an error",
        "mode: track\nruns: 3\nbase:\n  vehicle: {mass: 0.5, inertia: [1, 1, 1], arm_length: 0.2}\n"
        "  plan: {horizon: -1}\n",
-       {}, {"campaign.yaml:5:", "base.plan", "missing required key 'cost'"}},
+       {},
+       {"campaign.yaml:5:", "base.plan", "missing required key 'cost'"}},
       {"scene in mode track",
-       campaign_text("scene: {kind: random_forest, count: 3, radius: [0.1, 0.2], area: {min: [0, 0], max: [1, 1]}}\n"),
-       {}, {"scene", "mode track"}},
-      {"scene kind", campaign_text("scene: {kind: forest}\n", "plan"), {},
+       campaign_text("scene: {kind: random_forest, count: 3, radius: [0.1, 0.2], area: {min: [0, "
+                     "0], max: [1, 1]}}\n"),
+       {},
+       {"scene", "mode track"}},
+      {"scene kind",
+       campaign_text("scene: {kind: forest}\n", "plan"),
+       {},
        {"scene.kind", "random_forest"}},
       {"solvers in mode track", campaign_text("solvers: [ipopt]\n"), {}, {"solvers", "mode track"}},
-      {"duplicate solver", campaign_text("solvers: [ipopt, ipopt]\n", "plan"), {},
+      {"duplicate solver",
+       campaign_text("solvers: [ipopt, ipopt]\n", "plan"),
+       {},
        {"solvers[1]", "duplicate"}},
       {"no mode", "base: " + short_scenario() + "\nruns: 3\n", {}, {"missing required key 'mode'"}},
       {"empty file", "", {}, {"campaign.yaml:1:1", "empty"}},
@@ -158,7 +218,8 @@ TEST(CampaignCli, BadInputExitsWithTwoAndNamesTheKey) {
     EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;  // one line
-    for (const auto& e : c.expected) EXPECT_NE(r.err.find(e), std::string::npos) << e << "\n" << r.err;
+    for (const auto& e : c.expected)
+      EXPECT_NE(r.err.find(e), std::string::npos) << e << "\n" << r.err;
     EXPECT_FALSE(fs::exists(tmp / "out")) << "nothing may be written for bad input";
     ::testing::Test::RecordProperty(c.name, r.err);
   }
@@ -175,7 +236,8 @@ TEST(CampaignCli, AnExistingOutputNeedsResumeAndResumeNeedsTheSameCampaign) {
   r = campaign(tmp.path(), {"c.yaml", "-o", "out", "--seed", "12", "--resume", "-q", "--no-plots"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("hash"), std::string::npos) << r.err;
-  r = campaign(tmp.path(), {"c.yaml", "-o", "out", "--shard", "0/2", "--resume", "-q", "--no-plots"});
+  r = campaign(tmp.path(),
+               {"c.yaml", "-o", "out", "--shard", "0/2", "--resume", "-q", "--no-plots"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("shard 0/1"), std::string::npos) << r.err;
   EXPECT_EQ(read_file(tmp / "out" / "runs.csv"), csv);  // refused: untouched
@@ -196,8 +258,10 @@ TEST(CampaignCli, JobsShardsAndTheResolvedFileGiveTheSameResults) {
   };
   run({"-o", "j1", "--jobs", "1"});
   run({"-o", "j2", "--jobs", "2"});
-  for (int k = 0; k < 3; ++k) run({"-o", "s" + std::to_string(k), "--shard", std::to_string(k) + "/3"});
-  CommandResult m = campaign(tmp.path(), {"merge", "s0", "s1", "s2", "-o", "merged", "-q", "--no-plots"});
+  for (int k = 0; k < 3; ++k)
+    run({"-o", "s" + std::to_string(k), "--shard", std::to_string(k) + "/3"});
+  CommandResult m =
+      campaign(tmp.path(), {"merge", "s0", "s1", "s2", "-o", "merged", "-q", "--no-plots"});
   ASSERT_EQ(m.exit_code, 0) << m.err;
   // Shards merged in any order give the same directory.
   m = campaign(tmp.path(), {"merge", "s2", "s0", "s1", "-o", "merged2", "-q", "--no-plots"});
@@ -211,10 +275,13 @@ TEST(CampaignCli, JobsShardsAndTheResolvedFileGiveTheSameResults) {
     EXPECT_EQ(read_file(tmp / d / "state.json"), read_file(tmp / "j1" / "state.json")) << d;
   }
   // Sorted by run index, 24 rows, every run ok for both controllers.
-  const auto table = flatquad::cli::campaign::parse_csv(read_file(tmp / "j1" / "runs.csv"), "runs.csv");
+  const auto table =
+      flatquad::cli::campaign::parse_csv(read_file(tmp / "j1" / "runs.csv"), "runs.csv");
   ASSERT_EQ(table.rows.size(), 24u);
-  const auto fb = std::find(table.header.begin(), table.header.end(), "fb.status") - table.header.begin();
-  const auto rff = std::find(table.header.begin(), table.header.end(), "rff.status") - table.header.begin();
+  const auto fb =
+      std::find(table.header.begin(), table.header.end(), "fb.status") - table.header.begin();
+  const auto rff =
+      std::find(table.header.begin(), table.header.end(), "rff.status") - table.header.begin();
   for (std::size_t i = 0; i < table.rows.size(); ++i) {
     EXPECT_EQ(table.rows[i][0], std::to_string(i));
     EXPECT_EQ(table.rows[i][static_cast<std::size_t>(fb)], "ok");
@@ -228,7 +295,8 @@ TEST(CampaignCli, JobsShardsAndTheResolvedFileGiveTheSameResults) {
   const CommandResult again =
       campaign(tmp.path(), {"resolved.yaml", "-o", "from-resolved", "-q", "--no-plots"});
   ASSERT_EQ(again.exit_code, 0) << again.err;
-  EXPECT_EQ(read_file(tmp / "from-resolved" / "campaign.yaml"), read_file(tmp / "j1" / "campaign.yaml"));
+  EXPECT_EQ(read_file(tmp / "from-resolved" / "campaign.yaml"),
+            read_file(tmp / "j1" / "campaign.yaml"));
   EXPECT_EQ(csv_without_timings(tmp / "from-resolved" / "runs.csv"), csv);
 
   // Run i depends on (seed, i) only: the first 10 rows of a 24-run campaign are a 10-run one's.
@@ -248,15 +316,16 @@ TEST(CampaignCli, AddingASampledKeyLeavesTheOtherDrawsAlone) {
   ASSERT_EQ(campaign(tmp.path(), {"b.yaml", "-o", "b", "-q", "--no-plots"}).exit_code, 0);
   const auto ta = flatquad::cli::campaign::parse_csv(read_file(tmp / "a" / "runs.csv"), "a");
   const auto tb = flatquad::cli::campaign::parse_csv(read_file(tmp / "b" / "runs.csv"), "b");
-  for (const std::string col : {"seed", "vehicle.mass", "track.plant.arm_length_error",
-                                "track.robust.beta", "parameters.A", "parameters.w",
-                                "track.plant.noise.seed"}) {
+  for (const std::string col :
+       {"seed", "vehicle.mass", "track.plant.arm_length_error", "track.robust.beta", "parameters.A",
+        "parameters.w", "track.plant.noise.seed"}) {
     const auto ia = std::find(ta.header.begin(), ta.header.end(), col) - ta.header.begin();
     const auto ib = std::find(tb.header.begin(), tb.header.end(), col) - tb.header.begin();
     ASSERT_LT(static_cast<std::size_t>(ia), ta.header.size()) << col;
     ASSERT_LT(static_cast<std::size_t>(ib), tb.header.size()) << col;
     for (std::size_t r = 0; r < ta.rows.size(); ++r) {
-      EXPECT_EQ(ta.rows[r][static_cast<std::size_t>(ia)], tb.rows[r][static_cast<std::size_t>(ib)]) << col;
+      EXPECT_EQ(ta.rows[r][static_cast<std::size_t>(ia)], tb.rows[r][static_cast<std::size_t>(ib)])
+          << col;
     }
   }
 }
@@ -265,8 +334,8 @@ TEST(CampaignCli, MergeRefusesForeignOverlappingAndIncompleteShards) {
   TempDir tmp("campaign-merge");
   write_file(tmp / "c.yaml", campaign_text(kSampled, "track", 12));
   const auto shard = [&](const std::string& dir, const std::string& k, const std::string& seed) {
-    const CommandResult r = campaign(tmp.path(), {"c.yaml", "-o", dir, "--shard", k, "--seed", seed,
-                                                  "-q", "--no-plots"});
+    const CommandResult r = campaign(
+        tmp.path(), {"c.yaml", "-o", dir, "--shard", k, "--seed", seed, "-q", "--no-plots"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
   };
   shard("a0", "0/2", "11");
@@ -292,7 +361,8 @@ TEST(CampaignCli, MergeRefusesForeignOverlappingAndIncompleteShards) {
   EXPECT_NE(r.err.find("'nowhere'"), std::string::npos) << r.err;
   // An edited campaign.yaml no longer has the hash it records.
   fs::create_directories(tmp / "edited");
-  for (const char* f : {"campaign.yaml", "state.json", "runs.csv"}) fs::copy_file(tmp / "a0" / f, tmp / "edited" / f);
+  for (const char* f : {"campaign.yaml", "state.json", "runs.csv"})
+    fs::copy_file(tmp / "a0" / f, tmp / "edited" / f);
   std::string yaml = read_file(tmp / "edited" / "campaign.yaml");
   yaml = std::regex_replace(yaml, std::regex("arm_length: 0.2"), "arm_length: 0.25");
   write_file(tmp / "edited" / "campaign.yaml", yaml);
@@ -314,15 +384,15 @@ TEST(CampaignCli, FailedRunsAreRecordedNotFatal) {
   TempDir tmp("campaign-failures");
   // Planning with 1 iteration fails; masses below 0 are refused by the loader; tiny divergence
   // limits stop the tracking.
-  write_file(tmp / "c.yaml",
-             campaign_text("sample:\n"
-                           "  plan.solver.max_iterations: {choice: [1, 300]}\n"
-                           "  vehicle.mass: {normal: {mean: 0.5, std: 0.3}}\n"
-                           "  track.divergence_limit: {choice: [0.0001, 100]}\n",
-                           "plan_and_track", 40));
+  write_file(tmp / "c.yaml", campaign_text("sample:\n"
+                                           "  plan.solver.max_iterations: {choice: [1, 300]}\n"
+                                           "  vehicle.mass: {normal: {mean: 0.5, std: 0.3}}\n"
+                                           "  track.divergence_limit: {choice: [0.0001, 100]}\n",
+                                           "plan_and_track", 40));
   const CommandResult r = campaign(tmp.path(), {"c.yaml", "-o", "out", "--no-plots"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto t = flatquad::cli::campaign::parse_csv(read_file(tmp / "out" / "runs.csv"), "runs.csv");
+  const auto t =
+      flatquad::cli::campaign::parse_csv(read_file(tmp / "out" / "runs.csv"), "runs.csv");
   int invalid = 0, solver_failed = 0, no_plan = 0, diverged = 0, ok = 0;
   for (const auto& row : t.rows) {
     const std::string status = row[column(t, "run_status")];
@@ -386,12 +456,14 @@ TEST(CampaignCli, ScenesArePlannedAndIncompleteScenesRecorded) {
                            "plan", 12));
   const CommandResult r = campaign(tmp.path(), {"c.yaml", "-o", "out", "-q", "--no-plots"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto t = flatquad::cli::campaign::parse_csv(read_file(tmp / "out" / "runs.csv"), "runs.csv");
+  const auto t =
+      flatquad::cli::campaign::parse_csv(read_file(tmp / "out" / "runs.csv"), "runs.csv");
   int planned = 0;
   for (const auto& row : t.rows) {
     const std::string status = row[column(t, "run_status")];
     if (status == "scene incomplete") {
-      EXPECT_NE(row[column(t, "run_message")].find("of 2 obstacles in 40 attempts"), std::string::npos);
+      EXPECT_NE(row[column(t, "run_message")].find("of 2 obstacles in 40 attempts"),
+                std::string::npos);
       continue;
     }
     ASSERT_EQ(status, "ok") << row[column(t, "run_message")];

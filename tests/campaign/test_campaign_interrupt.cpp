@@ -37,8 +37,9 @@ std::size_t lines_in(const fs::path& p) {
 CommandResult interrupt(const TempDir& tmp, const std::string& out, std::size_t rows,
                         const std::vector<int>& signals, std::chrono::milliseconds gap) {
   fs::create_directories(tmp / ("capture-" + out));
-  const pid_t pid = start_command({campaign_exe(), "c.yaml", "-o", out, "--jobs", "2", "--no-plots"},
-                                  tmp.path(), tmp / ("capture-" + out));
+  const pid_t pid =
+      start_command({campaign_exe(), "c.yaml", "-o", out, "--jobs", "2", "--no-plots"}, tmp.path(),
+                    tmp / ("capture-" + out));
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
   while (std::chrono::steady_clock::now() < deadline) {
     if (fs::exists(tmp / out / "runs.csv") && lines_in(tmp / out / "runs.csv") >= rows + 1) break;
@@ -73,7 +74,8 @@ class CampaignInterrupt : public ::testing::Test {
   static void SetUpTestSuite() {
     tmp_ = new TempDir("campaign-interrupt");
     write_file(*tmp_ / "c.yaml", campaign_file());
-    const CommandResult r = campaign(tmp_->path(), {"c.yaml", "-o", "reference", "-q", "--no-plots"});
+    const CommandResult r =
+        campaign(tmp_->path(), {"c.yaml", "-o", "reference", "-q", "--no-plots"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     reference_csv_ = csv_without_timings(*tmp_ / "reference" / "runs.csv");
     reference_summary_ = summary_without_timings(*tmp_ / "reference" / "summary.json");
@@ -81,7 +83,8 @@ class CampaignInterrupt : public ::testing::Test {
   static void TearDownTestSuite() { delete tmp_; }
 
   static void resume_and_compare(const std::string& out) {
-    const CommandResult r = campaign(tmp_->path(), {"c.yaml", "-o", out, "--resume", "-q", "--no-plots"});
+    const CommandResult r =
+        campaign(tmp_->path(), {"c.yaml", "-o", out, "--resume", "-q", "--no-plots"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(csv_without_timings(*tmp_ / out / "runs.csv"), reference_csv_);
     EXPECT_EQ(summary_without_timings(*tmp_ / out / "summary.json"), reference_summary_);
@@ -133,9 +136,9 @@ TEST_F(CampaignInterrupt, SigkillAndACutOffLineAreRecoveredByResume) {
 TEST_F(CampaignInterrupt, MergeNamesAnUnfinishedShard) {
   fs::create_directories(*tmp_ / "capture-s");
   // Shard 0/2 interrupted, shard 1/2 complete.
-  const pid_t pid = start_command({campaign_exe(), "c.yaml", "-o", "s0", "--shard", "0/2",
-                                   "--jobs", "2", "--no-plots", "-q"},
-                                  tmp_->path(), *tmp_ / "capture-s");
+  const pid_t pid = start_command(
+      {campaign_exe(), "c.yaml", "-o", "s0", "--shard", "0/2", "--jobs", "2", "--no-plots", "-q"},
+      tmp_->path(), *tmp_ / "capture-s");
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
   while (std::chrono::steady_clock::now() < deadline &&
          !(fs::exists(*tmp_ / "s0" / "runs.csv") && lines_in(*tmp_ / "s0" / "runs.csv") > 20)) {
@@ -144,13 +147,19 @@ TEST_F(CampaignInterrupt, MergeNamesAnUnfinishedShard) {
   ::kill(pid, SIGTERM);  // Slurm's way of stopping a job: handled like SIGINT
   const CommandResult stopped = wait_command(pid, *tmp_ / "capture-s");
   EXPECT_EQ(stopped.signal, SIGTERM) << stopped.err;
-  ASSERT_EQ(campaign(tmp_->path(), {"c.yaml", "-o", "s1", "--shard", "1/2", "-q", "--no-plots"}).exit_code, 0);
+  ASSERT_EQ(campaign(tmp_->path(), {"c.yaml", "-o", "s1", "--shard", "1/2", "-q", "--no-plots"})
+                .exit_code,
+            0);
   const CommandResult m = campaign(tmp_->path(), {"merge", "s0", "s1", "-o", "m", "--no-plots"});
   EXPECT_EQ(m.exit_code, 2);
   EXPECT_NE(m.err.find("missing runs"), std::string::npos) << m.err;
   EXPECT_NE(m.err.find("'s0' is interrupted"), std::string::npos) << m.err;
-  ASSERT_EQ(campaign(tmp_->path(), {"c.yaml", "-o", "s0", "--shard", "0/2", "--resume", "-q", "--no-plots"}).exit_code, 0);
-  ASSERT_EQ(campaign(tmp_->path(), {"merge", "s0", "s1", "-o", "m", "-q", "--no-plots"}).exit_code, 0);
+  ASSERT_EQ(campaign(tmp_->path(),
+                     {"c.yaml", "-o", "s0", "--shard", "0/2", "--resume", "-q", "--no-plots"})
+                .exit_code,
+            0);
+  ASSERT_EQ(campaign(tmp_->path(), {"merge", "s0", "s1", "-o", "m", "-q", "--no-plots"}).exit_code,
+            0);
   EXPECT_EQ(csv_without_timings(*tmp_ / "m" / "runs.csv"), reference_csv_);
   EXPECT_EQ(summary_without_timings(*tmp_ / "m" / "summary.json"), reference_summary_);
 }

@@ -31,7 +31,8 @@ TEST(CampaignRandom, RunSeedsAreTheSplitMix64SequenceOfTheCampaignSeed) {
   EXPECT_EQ(zero.next(), 0xe220a8397b1dcdafULL);  // the published first output for seed 0
   for (std::uint64_t seed : {0ULL, 1ULL, 20260101ULL, 0xffffffffffffffffULL}) {
     SequentialSplitMix64 g{seed};
-    for (std::uint64_t i = 0; i < 1000; ++i) EXPECT_EQ(run_seed(seed, i), g.next()) << seed << " " << i;
+    for (std::uint64_t i = 0; i < 1000; ++i)
+      EXPECT_EQ(run_seed(seed, i), g.next()) << seed << " " << i;
   }
 }
 
@@ -107,7 +108,8 @@ double ks_distance(std::vector<double> x, const std::function<double(double)>& c
 std::vector<double> draws(const Distribution& d, int n, const char* name) {
   std::vector<double> x;
   for (int i = 0; i < n; ++i) {
-    Stream s(run_seed(42, static_cast<std::uint64_t>(i)), name);  // one draw per run, as a campaign does
+    Stream s(run_seed(42, static_cast<std::uint64_t>(i)),
+             name);  // one draw per run, as a campaign does
     x.push_back(d.draw(s));
   }
   return x;
@@ -141,8 +143,8 @@ TEST(CampaignRandom, NormalAndTruncatedNormalsMatchTheirCdfs) {
   const auto phi = [&](double v) { return 0.5 * std::erfc(-(v - d.a) / (d.b * std::sqrt(2.0))); };
   EXPECT_LT(ks_distance(draws(d, kDraws, "normal"), phi), kKsCritical);
   // Two-sided, one-sided upper tail (lo above the mean) and a far tail [5 sigma, 6 sigma].
-  for (const auto& [lo, hi] : std::vector<std::pair<double, double>>{
-           {0.45, 0.6}, {0.52, 0.7}, {0.75, 0.8}, {0.2, 0.49}}) {
+  for (const auto& [lo, hi] :
+       std::vector<std::pair<double, double>>{{0.45, 0.6}, {0.52, 0.7}, {0.75, 0.8}, {0.2, 0.49}}) {
     d.truncated = true;
     d.lo = lo;
     d.hi = hi;

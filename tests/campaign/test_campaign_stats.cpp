@@ -33,10 +33,11 @@ TEST(CampaignStats, QuantilesAreNumpysLinearInterpolation) {
     for (double p : {0.0, 0.1, 0.5, 0.9, 0.95, 0.99, 1.0}) {
       const double rank = 1.0 + (n - 1) * p;  // 1-based
       const int below = static_cast<int>(rank);
-      const double value = below >= n ? s[static_cast<std::size_t>(n - 1)]
-                                      : s[static_cast<std::size_t>(below - 1)] +
-                                            (rank - below) * (s[static_cast<std::size_t>(below)] -
-                                                              s[static_cast<std::size_t>(below - 1)]);
+      const double value = below >= n
+                               ? s[static_cast<std::size_t>(n - 1)]
+                               : s[static_cast<std::size_t>(below - 1)] +
+                                     (rank - below) * (s[static_cast<std::size_t>(below)] -
+                                                       s[static_cast<std::size_t>(below - 1)]);
       EXPECT_NEAR(quantile_sorted(s, p), value, 1e-12) << n << " " << p;
     }
     const Distribution1D d = describe(x);

@@ -43,8 +43,8 @@ TEST(CampaignKeyPath, ParsesKeysAndIndices) {
   EXPECT_TRUE(is_path_prefix(p, p));
   EXPECT_FALSE(is_path_prefix(parse("plan.obstacles[2]"), p));
   EXPECT_FALSE(is_path_prefix(parse("plan.obstacle"), p));
-  for (const char* bad : {"", ".a", "a.", "a..b", "a[", "a[x]", "a[-1]", "a]", "a b", "[0]", "a[1]b",
-                          "a.b:c"}) {
+  for (const char* bad :
+       {"", ".a", "a.", "a..b", "a[", "a[x]", "a[-1]", "a]", "a b", "[0]", "a[1]b", "a.b:c"}) {
     parse_error(bad);
   }
 }
@@ -79,7 +79,8 @@ TEST(CampaignKeyPath, SetsIntoMappingsAndListsAndCreatesMissingKeys) {
 
 TEST(CampaignKeyPath, RefusesPathsTheBaseCannotHold) {
   const YAML::Node root = YAML::Load(kTree);
-  EXPECT_NE(path_problem(root, parse("plan.goal.position[3]")).find("past the end"), std::string::npos);
+  EXPECT_NE(path_problem(root, parse("plan.goal.position[3]")).find("past the end"),
+            std::string::npos);
   EXPECT_NE(path_problem(root, parse("plan.goal.position[3]")).find("3 items"), std::string::npos);
   EXPECT_NE(path_problem(root, parse("plan.horizon.min")).find("scalar"), std::string::npos);
   EXPECT_NE(path_problem(root, parse("plan.goal[0]")).find("not a list"), std::string::npos);
@@ -88,7 +89,8 @@ TEST(CampaignKeyPath, RefusesPathsTheBaseCannotHold) {
   EXPECT_NE(path_problem(root, parse("plan.obstacles.center")).find("a list"), std::string::npos);
   EXPECT_EQ(path_problem(root, parse("plan.start.position")), "");  // a new key: the loader decides
   YAML::Node copy = YAML::Clone(root);
-  EXPECT_THROW(set_at_path(copy, parse("plan.goal.position[3]"), plain_scalar("1")), flatquad::Error);
+  EXPECT_THROW(set_at_path(copy, parse("plan.goal.position[3]"), plain_scalar("1")),
+               flatquad::Error);
 }
 
 // Every scalar of two trees equal, with the same quoting.
@@ -99,7 +101,8 @@ void expect_same_tree(const YAML::Node& a, const YAML::Node& b, const std::strin
     EXPECT_EQ(a.Tag() == "!", b.Tag() == "!") << where << " " << a.Scalar();
   } else if (a.IsSequence()) {
     ASSERT_EQ(a.size(), b.size()) << where;
-    for (std::size_t i = 0; i < a.size(); ++i) expect_same_tree(a[i], b[i], where + "[" + std::to_string(i) + "]");
+    for (std::size_t i = 0; i < a.size(); ++i)
+      expect_same_tree(a[i], b[i], where + "[" + std::to_string(i) + "]");
   } else if (a.IsMap()) {
     ASSERT_EQ(a.size(), b.size()) << where;
     auto ib = b.begin();

@@ -42,7 +42,8 @@ inline void write_file(const std::filesystem::path& p, const std::string& text) 
 class TempDir {
  public:
   explicit TempDir(const std::string& tag) {
-    std::string templ = (std::filesystem::temp_directory_path() / ("flatquad-" + tag + "-XXXXXX")).string();
+    std::string templ =
+        (std::filesystem::temp_directory_path() / ("flatquad-" + tag + "-XXXXXX")).string();
     path_ = ::mkdtemp(templ.data());
   }
   ~TempDir() {

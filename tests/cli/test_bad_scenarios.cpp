@@ -65,10 +65,10 @@ enum class Tool { kBoth, kPlan, kTrack };
 
 struct BadCase {
   std::string name;
-  std::string text;      // the scenario file
-  std::string key;       // the key path the message must name
-  int line = 0;          // the line it must name (0: the message has no line, e.g. unreadable)
-  std::string hint;      // another substring the message must contain
+  std::string text;  // the scenario file
+  std::string key;   // the key path the message must name
+  int line = 0;      // the line it must name (0: the message has no line, e.g. unreadable)
+  std::string hint;  // another substring the message must contain
   Tool tool = Tool::kBoth;
   std::string plan_name;  // when set: a --plan file for flatquad-track, the file the message names
   std::string plan_text;
@@ -78,7 +78,8 @@ struct BadCase {
 };
 
 int line_of(const std::string& text, std::size_t pos) {
-  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(pos), '\n'));
+  return 1 +
+         static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(pos), '\n'));
 }
 
 // kBase with `from` replaced by `to` (exactly once); the expected line is where `from` was.
@@ -86,7 +87,8 @@ BadCase replaced(const std::string& name, const std::string& from, const std::st
                  const std::string& key, const std::string& hint = "") {
   const std::size_t pos = kBase.find(from);
   EXPECT_NE(pos, std::string::npos) << name << ": '" << from << "' not in the base scenario";
-  EXPECT_EQ(kBase.find(from, pos + 1), std::string::npos) << name << ": '" << from << "' is ambiguous";
+  EXPECT_EQ(kBase.find(from, pos + 1), std::string::npos)
+      << name << ": '" << from << "' is ambiguous";
   BadCase c;
   c.name = name;
   c.text = kBase;
@@ -130,7 +132,10 @@ std::vector<BadCase> cases() {
   v.push_back(raw("only comments", "# nothing here\n\n", "(top level)", 1, "empty"));
   v.push_back(raw("not YAML", "name: x\nvehicle: {mass: 0.5, inertia: [1, 1\n", "vehicle", 3,
                   "not valid YAML"));
-  v.push_back(raw("binary garbage", std::string("\x7f" "ELF\x02\x01\x01\0\0\0\0", 12),
+  v.push_back(raw("binary garbage",
+                  std::string("\x7f"
+                              "ELF\x02\x01\x01\0\0\0\0",
+                              12),
                   "(top level)", 1, "binary"));
   v.push_back(raw("invalid UTF-8", "name: \xff\xfe\xfd\n", "(top level)", 1, "UTF-8"));
   v.push_back(raw("a list, not a mapping", "- 1\n- 2\n", "(top level)", 1, "expected a mapping"));
@@ -143,28 +148,31 @@ std::vector<BadCase> cases() {
   }
   v.push_back(raw("tab indentation", "name: x\nplan:\n\thorizon: 5\n", "plan.horizon", 3, "YAML"));
   // -- missing keys
-  v.push_back(replaced("missing vehicle",
-                       "vehicle: {mass: 0.5, inertia: [0.002, 0.002, 0.004], arm_length: 0.2, gravity: 9.81}\n",
-                       "", "(top level)", "missing required key 'vehicle'"));
+  v.push_back(replaced(
+      "missing vehicle",
+      "vehicle: {mass: 0.5, inertia: [0.002, 0.002, 0.004], arm_length: 0.2, gravity: 9.81}\n", "",
+      "(top level)", "missing required key 'vehicle'"));
   v.back().line = 1;  // the mapping that lacks the key
-  v.push_back(replaced("missing mass", "mass: 0.5, ", "", "vehicle", "missing required key 'mass'"));
+  v.push_back(
+      replaced("missing mass", "mass: 0.5, ", "", "vehicle", "missing required key 'mass'"));
   v.push_back(replaced("missing start",
-                       "  start: {position: [0, 0, 0], velocity: [0, 0, 0], attitude_deg: [0, 0], rates_deg: [0, 0]}\n",
+                       "  start: {position: [0, 0, 0], velocity: [0, 0, 0], attitude_deg: [0, 0], "
+                       "rates_deg: [0, 0]}\n",
                        "", "plan", "missing required key 'start'"));
   v.back().line = 4;
   v.push_back(replaced("missing goal position", "goal:  {position: [5, 11, 0], ", "goal:  {",
                        "plan.goal", "missing required key 'position'"));
   v.push_back(replaced("missing spline order", "{intervals: 1, order: 12, smoothness: 11}",
                        "{intervals: 1, smoothness: 11}", "plan.spline", "'order'"));
-  v.push_back(replaced("missing beta for robust controllers", "beta: 1.0, ", "", "track.robust",
-                       "'beta'"));
+  v.push_back(
+      replaced("missing beta for robust controllers", "beta: 1.0, ", "", "track.robust", "'beta'"));
   // -- unknown keys and typos
   v.push_back(replaced("typo at top level", "vehicle: {mass", "vehicel: {mass", "vehicel",
                        "did you mean 'vehicle'"));
-  v.push_back(replaced("typo spline", "  spline: {", "  splin: {", "plan.splin",
-                       "did you mean 'spline'"));
-  v.push_back(replaced("typo collocation", "  collocation: {", "  colocation: {",
-                       "plan.colocation", "did you mean 'collocation'"));
+  v.push_back(
+      replaced("typo spline", "  spline: {", "  splin: {", "plan.splin", "did you mean 'spline'"));
+  v.push_back(replaced("typo collocation", "  collocation: {", "  colocation: {", "plan.colocation",
+                       "did you mean 'collocation'"));
   v.push_back(replaced("typo semi_axes", "semi_axes: [2, 1, 5]", "semiaxes: [2, 1, 5]",
                        "plan.obstacles[0].semiaxes", "did you mean 'semi_axes'"));
   v.push_back(replaced("typo in a track key", "  controllers: [fb, rff]", "  controlers: [fb, rff]",
@@ -176,11 +184,12 @@ std::vector<BadCase> cases() {
                        "did you mean 'min_jerk'"));
   v.push_back(replaced("unknown controller", "[fb, rff]", "[fb, rffx]", "track.controllers[1]",
                        "did you mean 'rff'"));
-  v.push_back(replaced("duplicate key", "  cost: min_jerk\n", "  cost: min_jerk\n  cost: min_snap\n",
-                       "plan.cost", "duplicate key"));
+  v.push_back(replaced("duplicate key", "  cost: min_jerk\n",
+                       "  cost: min_jerk\n  cost: min_snap\n", "plan.cost", "duplicate key"));
   v.back().line += 1;
   // -- wrong types
-  v.push_back(replaced("mass is a word", "mass: 0.5", "mass: heavy", "vehicle.mass", "expected a number"));
+  v.push_back(
+      replaced("mass is a word", "mass: 0.5", "mass: heavy", "vehicle.mass", "expected a number"));
   v.push_back(replaced("mass is a quoted number", "mass: 0.5", "mass: \"0.5\"", "vehicle.mass",
                        "the string"));
   v.push_back(replaced("inertia is a number", "inertia: [0.002, 0.002, 0.004]", "inertia: 0.002",
@@ -194,18 +203,19 @@ std::vector<BadCase> cases() {
                        "exponents: [10, 10, 10]}\n    - {name: cylinder, center: [2, 3, 5], "
                        "semi_axes: [0.9, 0.9, 5], exponents: [2, 2, 10]}\n",
                        "  obstacles: {a: 1}\n", "plan.obstacles", "list"));
-  v.push_back(replaced("refine is not a boolean", "refine: true", "refine: maybe", "plan.verify.refine",
-                       "true or false"));
+  v.push_back(replaced("refine is not a boolean", "refine: true", "refine: maybe",
+                       "plan.verify.refine", "true or false"));
   // -- wrong lengths
-  v.push_back(replaced("position of length 2", "start: {position: [0, 0, 0]", "start: {position: [0, 0]",
-                       "plan.start.position", "list of 3 numbers"));
+  v.push_back(replaced("position of length 2", "start: {position: [0, 0, 0]",
+                       "start: {position: [0, 0]", "plan.start.position", "list of 3 numbers"));
   v.push_back(replaced("inertia of length 2", "inertia: [0.002, 0.002, 0.004]",
                        "inertia: [0.002, 0.002]", "vehicle.inertia", "list of 3 numbers"));
   v.push_back(replaced("gains of length 3", "x: [625, 500, 150, 20]", "x: [625, 500, 150]",
                        "track.gains.x", "list of 4 numbers"));
   // -- non-finite numbers
   v.push_back(replaced("NaN mass", "mass: 0.5", "mass: .nan", "vehicle.mass", "finite"));
-  v.push_back(replaced("infinite horizon", "horizon: 5.0", "horizon: .inf", "plan.horizon", "finite"));
+  v.push_back(
+      replaced("infinite horizon", "horizon: 5.0", "horizon: .inf", "plan.horizon", "finite"));
   v.push_back(replaced("NaN in a list", "center: [2, 7, 5]", "center: [2, nan, 5]",
                        "plan.obstacles[0].center[1]", "finite"));
   v.push_back(replaced("overflowing number", "tolerance: 1.0e-8", "tolerance: 1.0e999",
@@ -226,21 +236,26 @@ std::vector<BadCase> cases() {
   v.push_back(replaced("inverted position box", "max: [10, 15, 10]", "max: [10, -15, 10]",
                        "plan.bounds.position.max[1]", "inverted"));
   v.push_back(replaced("inverted attitude bounds", "min: [-90, -90], max: [90, 90]",
-                       "min: [-90, 30], max: [90, 20]", "plan.bounds.attitude_deg.max[1]", "inverted"));
+                       "min: [-90, 30], max: [90, 20]", "plan.bounds.attitude_deg.max[1]",
+                       "inverted"));
   v.push_back(replaced("inverted horizon", "horizon: 5.0\n  cost: min_jerk",
-                       "horizon: {min: 10, max: 2}\n  cost: min_time", "plan.horizon.max", "inverted"));
+                       "horizon: {min: 10, max: 2}\n  cost: min_time", "plan.horizon.max",
+                       "inverted"));
   v.push_back(replaced("attitude beyond 90 deg", "max: [90, 90]", "max: [90, 120]",
                        "plan.bounds.attitude_deg.max[1]", "[-90, 90]"));
   // -- start and goal
   v.push_back(replaced("start outside the box", "start: {position: [0, 0, 0]",
-                       "start: {position: [-1, 0, 0]", "plan.start.position", "inside plan.bounds.position"));
+                       "start: {position: [-1, 0, 0]", "plan.start.position",
+                       "inside plan.bounds.position"));
   v.push_back(replaced("goal outside the box", "goal:  {position: [5, 11, 0]",
-                       "goal:  {position: [5, 16, 0]", "plan.goal.position", "inside plan.bounds.position"));
+                       "goal:  {position: [5, 16, 0]", "plan.goal.position",
+                       "inside plan.bounds.position"));
   v.push_back(replaced("start inside an obstacle", "start: {position: [0, 0, 0]",
                        "start: {position: [2, 3, 0]", "plan.start.position", "inside 'cylinder'"));
   v.push_back(replaced("goal inside an obstacle", "goal:  {position: [5, 11, 0]",
                        "goal:  {position: [2.5, 7, 1]", "plan.goal.position", "inside 'block'"));
-  v.push_back(replaced("start attitude at 90 deg", "velocity: [0, 0, 0], attitude_deg: [0, 0], rates_deg: [0, 0]}\n  goal",
+  v.push_back(replaced("start attitude at 90 deg",
+                       "velocity: [0, 0, 0], attitude_deg: [0, 0], rates_deg: [0, 0]}\n  goal",
                        "velocity: [0, 0, 0], attitude_deg: [90, 0], rates_deg: [0, 0]}\n  goal",
                        "plan.start.attitude_deg[0]", "< 90"));
   // -- spline and collocation
@@ -259,21 +274,22 @@ std::vector<BadCase> cases() {
   v.push_back(replaced("too many control points", "{intervals: 1, order: 12, smoothness: 11}",
                        "{intervals: 2000, order: 16, smoothness: 4}", "plan.spline",
                        "too many control points"));
-  v.push_back(replaced("huge dense grid", "points_per_interval: 100", "points_per_interval: 1000000",
-                       "plan.verify", "too large"));
+  v.push_back(replaced("huge dense grid", "points_per_interval: 100",
+                       "points_per_interval: 1000000", "plan.verify", "too large"));
   v.push_back(replaced("huge output rate", "output_rate: 100", "output_rate: 1.0e9",
                        "track.integrator", "too many output samples"));
   // -- track section
   v.push_back(replaced("disturbance does not parse", "x: \"cos(2*t)+1\"", "x: \"cos(2*t+1\"",
                        "track.plant.disturbances.x", "invalid expression"));
-  v.push_back(replaced("disturbance with an unknown variable", "x: \"cos(2*t)+1\"", "x: \"cos(2*s)+1\"",
-                       "track.plant.disturbances.x", "unknown variable"));
+  v.push_back(replaced("disturbance with an unknown variable", "x: \"cos(2*t)+1\"",
+                       "x: \"cos(2*s)+1\"", "track.plant.disturbances.x", "unknown variable"));
   v.push_back(replaced("disturbance not finite", "y: \"0\"", "y: \"1/(t-t)\"",
                        "track.plant.disturbances.y", "finite"));
   v.push_back(replaced("non-Hurwitz gains", "x: [625, 500, 150, 20]", "x: [625, 500, 150, -20]",
                        "track.gains.x", "Hurwitz"));
   v.push_back(replaced("alpha of 1", "alpha: 0.4", "alpha: 1.0", "track.robust.alpha", "[0, 1)"));
-  v.push_back(replaced("negative epsilon", "epsilon: 0.1", "epsilon: -0.1", "track.robust.epsilon", "> 0"));
+  v.push_back(
+      replaced("negative epsilon", "epsilon: 0.1", "epsilon: -0.1", "track.robust.epsilon", "> 0"));
   v.push_back(replaced("tracking a full-collocation plan", "  cost: min_jerk\n",
                        "  cost: min_jerk\n  method: full_collocation\n", "plan.method",
                        "tracks flat plans"));
@@ -314,12 +330,13 @@ std::vector<BadCase> cases() {
            "track.observer.translational.poles", "4 poles for order 3");
   observer("observer with one pole", "  observer: {translational: {poles: [-10]}}",
            "track.observer.translational.poles", "2 to 4 poles");
-  observer("observer bandwidth and poles", "  observer: {rotational: {bandwidth: 9, poles: [-1, -2]}}",
-           "track.observer.rotational", "not both");
+  observer("observer bandwidth and poles",
+           "  observer: {rotational: {bandwidth: 9, poles: [-1, -2]}}", "track.observer.rotational",
+           "not both");
   observer("observer typo", "  observer: {translational: {bandwith: 9}}",
            "track.observer.translational.bandwith", "did you mean 'bandwidth'");
-  observer("observer startup negative", "  observer: {startup: -0.1}",
-           "track.observer.startup", "'auto' or a duration");
+  observer("observer startup negative", "  observer: {startup: -0.1}", "track.observer.startup",
+           "'auto' or a duration");
   observer("observer startup word", "  observer: {startup: soon}", "track.observer.startup",
            "'auto' or a duration");
   observer("fail_on_collision not a boolean", "  fail_on_collision: maybe",
@@ -329,27 +346,29 @@ std::vector<BadCase> cases() {
                        "track.controllers[1]", "did you mean 'fb_dob'"));
   v.back().tool = Tool::kTrack;
   // -- plan files given to flatquad-track --plan
-  v.push_back(with_plan_file("plan CSV with missing columns", "bad.csv", "t,x,y,z\n0,0,0,0\n0.1,0,0,0\n",
-                             "header", 1, "missing 'vx'"));
+  v.push_back(with_plan_file("plan CSV with missing columns", "bad.csv",
+                             "t,x,y,z\n0,0,0,0\n0.1,0,0,0\n", "header", 1, "missing 'vx'"));
   v.push_back(with_plan_file("plan CSV with non-monotonic time", "bad.csv",
-                             kPlanHeader + plan_row(0.0) + plan_row(0.01) + plan_row(0.005),
-                             "t", 4, "strictly increasing"));
+                             kPlanHeader + plan_row(0.0) + plan_row(0.01) + plan_row(0.005), "t", 4,
+                             "strictly increasing"));
   v.push_back(with_plan_file("plan CSV with a word", "bad.csv",
                              kPlanHeader + plan_row(0.0) + "0.01,abc" + plan_row(0.0).substr(10),
                              "x", 3, "finite number"));
-  v.push_back(with_plan_file("plan JSON that failed", "bad.json",
-                             "{\"format\": \"flatquad-plan-summary\", \"status\": \"solver failed\", "
-                             "\"trajectory\": null}\n",
-                             "status", 1, "verified"));
+  v.push_back(
+      with_plan_file("plan JSON that failed", "bad.json",
+                     "{\"format\": \"flatquad-plan-summary\", \"status\": \"solver failed\", "
+                     "\"trajectory\": null}\n",
+                     "status", 1, "verified"));
   v.push_back(with_plan_file("plan JSON that is not JSON", "bad.json", "{\"format\": [1, 2\n",
                              "(top level)", 2, "not valid YAML"));
-  v.push_back(with_plan_file("plan JSON with too few control points", "bad.json",
-                             "{\"format\": \"flatquad-plan-summary\", \"status\": \"verified\",\n"
-                             " \"trajectory\": {\"kind\": \"bspline\", \"intervals\": 1, \"order\": 6,"
-                             " \"smoothness\": 5, \"t0\": 0, \"tf\": 5,\n"
-                             "  \"control_points\": {\"x\": [0, 0, 0, 0, 0, 0], \"y\": [0, 0, 0],"
-                             " \"z\": [0, 0, 0, 0, 0, 0]}}}\n",
-                             "trajectory.control_points.y", 3, "list of 6 items"));
+  v.push_back(
+      with_plan_file("plan JSON with too few control points", "bad.json",
+                     "{\"format\": \"flatquad-plan-summary\", \"status\": \"verified\",\n"
+                     " \"trajectory\": {\"kind\": \"bspline\", \"intervals\": 1, \"order\": 6,"
+                     " \"smoothness\": 5, \"t0\": 0, \"tf\": 5,\n"
+                     "  \"control_points\": {\"x\": [0, 0, 0, 0, 0, 0], \"y\": [0, 0, 0],"
+                     " \"z\": [0, 0, 0, 0, 0, 0]}}}\n",
+                     "trajectory.control_points.y", 3, "list of 6 items"));
   // -- command line
   {
     BadCase c = raw("negative CSV rate", kBase, "--rate", 0, "> 0");
@@ -362,8 +381,8 @@ std::vector<BadCase> cases() {
     d.track_args = {"--controller", "rbf"};
     d.file = "command line";
     v.push_back(d);
-    BadCase e = raw("unknown observer controller flag", kBase, "--controller", 0,
-                    "did you mean 'ff_dob'");
+    BadCase e =
+        raw("unknown observer controller flag", kBase, "--controller", 0, "did you mean 'ff_dob'");
     e.tool = Tool::kTrack;
     e.track_args = {"--controller", "fb,ff_dobb"};
     e.file = "command line";
@@ -381,8 +400,8 @@ void expect_one_clear_line(const BadCase& c, const CommandResult& r, const std::
   const std::string& msg = lines[0];
   if (std::getenv("FLATQUAD_PRINT_MESSAGES")) std::cout << tool << ": " << msg << "\n";
   std::string prefix = "error: " + c.file + (c.line > 0 ? ":" + std::to_string(c.line) + ":" : "");
-  EXPECT_EQ(msg.rfind(prefix, 0), 0u) << "expected the message to start with '" << prefix
-                                      << "', got: " << msg;
+  EXPECT_EQ(msg.rfind(prefix, 0), 0u)
+      << "expected the message to start with '" << prefix << "', got: " << msg;
   EXPECT_NE(msg.find(c.key), std::string::npos) << "key '" << c.key << "' not named: " << msg;
   if (!c.hint.empty()) {
     EXPECT_NE(msg.find(c.hint), std::string::npos) << "'" << c.hint << "' missing: " << msg;
@@ -412,8 +431,8 @@ TEST(BadScenarios, EachExitsTwoWithOneLocatedMessageAndTouchesNoOutput) {
     const auto before_out = list_dir(dir / "out");
 
     if (c.tool != Tool::kTrack) {
-      std::vector<std::string> argv{FLATQUAD_PLAN_EXE, "s.yaml", "-o", "plan.csv", "--summary",
-                                    "plan.json"};
+      std::vector<std::string> argv{FLATQUAD_PLAN_EXE, "s.yaml",    "-o",
+                                    "plan.csv",        "--summary", "plan.json"};
       argv.insert(argv.end(), c.plan_args.begin(), c.plan_args.end());
       expect_one_clear_line(c, run_command(argv, dir.path(), capture.path()), "flatquad-plan");
     }

@@ -150,10 +150,10 @@ TEST_F(Commands, TrackReloadsThePlanExactlyAndTracksTheNominalPlant) {
   ASSERT_EQ(first_.exit_code, 0);
   const CommandResult from_file = run({kTrack, kNominal, "--plan", "plan.json", "-o", "out1"});
   ASSERT_EQ(from_file.exit_code, 0) << from_file.out << from_file.err;
-  EXPECT_EQ(list_dir(dir_->path() / "out1"),
-            (std::vector<std::string>{"summary.json", "track_fb.csv", "track_fb_dob.csv",
-                                      "track_ff.csv", "track_ff_dob.csv", "track_rfb.csv",
-                                      "track_rff.csv"}));
+  EXPECT_EQ(
+      list_dir(dir_->path() / "out1"),
+      (std::vector<std::string>{"summary.json", "track_fb.csv", "track_fb_dob.csv", "track_ff.csv",
+                                "track_ff_dob.csv", "track_rfb.csv", "track_rff.csv"}));
   const Csv plan = read_csv(dir_->path() / "plan.csv");
   for (const char* name : {"fb", "ff", "rfb", "rff", "fb_dob", "ff_dob"}) {
     SCOPED_TRACE(name);
@@ -247,7 +247,8 @@ TEST_F(Commands, ObserverControllersWriteTheirEstimatesAndEveryRunItsClearance) 
     EXPECT_TRUE(cl["collided"].as<bool>());
     EXPECT_EQ(cl["obstacle"].as<std::string>(), "ball");
     // the sphere's depth: 0.3 m minus the flown path's closest distance to its centre
-    const Csv csv = read_csv(dir_->path() / "ball" / ("track_" + c["name"].as<std::string>() + ".csv"));
+    const Csv csv =
+        read_csv(dir_->path() / "ball" / ("track_" + c["name"].as<std::string>() + ".csv"));
     double closest = 1e9;
     for (const auto& row : csv.rows) {
       closest = std::min(closest, std::hypot(row[4] - 1.5, row[5] - 1.0, row[6] - 1.5));
@@ -269,8 +270,8 @@ TEST_F(Commands, ObserverControllersWriteTheirEstimatesAndEveryRunItsClearance) 
 
 TEST_F(Commands, TrackFromThePlanCsvIsCloseButWarns) {
   ASSERT_EQ(first_.exit_code, 0);
-  const CommandResult r = run({kTrack, kNominal, "--plan", "plan.csv", "-o", "outcsv",
-                               "--controller", "fb"});
+  const CommandResult r =
+      run({kTrack, kNominal, "--plan", "plan.csv", "-o", "outcsv", "--controller", "fb"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("warning:"), std::string::npos);
   const Csv a = read_csv(dir_->path() / "outcsv" / "track_fb.csv");

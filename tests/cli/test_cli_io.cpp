@@ -293,11 +293,21 @@ TEST(ScenarioLoader, RandomMutationsOnlyEverRaiseInputError) {
       for (int k = 0; k < edits && !text.empty(); ++k) {
         const std::size_t pos = rng() % text.size();
         switch (rng() % 5) {
-          case 0: text[pos] = alphabet[rng() % alphabet.size()]; break;
-          case 1: text.insert(pos, 1, alphabet[rng() % alphabet.size()]); break;
-          case 2: text.erase(pos, 1 + rng() % 8); break;
-          case 3: text.resize(pos); break;
-          default: text[pos] = static_cast<char>(rng() % 256); break;
+          case 0:
+            text[pos] = alphabet[rng() % alphabet.size()];
+            break;
+          case 1:
+            text.insert(pos, 1, alphabet[rng() % alphabet.size()]);
+            break;
+          case 2:
+            text.erase(pos, 1 + rng() % 8);
+            break;
+          case 3:
+            text.resize(pos);
+            break;
+          default:
+            text[pos] = static_cast<char>(rng() % 256);
+            break;
         }
       }
       try {
@@ -446,7 +456,8 @@ TEST(PlanCsv, ColumnsValuesAndTheModelAgree) {
       EXPECT_NEAR((rows[i + 1][17] - rows[i - 1][17]) / dt, r[19], 2e-3);
       // torques from the rate derivatives, (10)-(11): theta'' = (l / Iy) u2
       const double th_dd = (rows[i + 1][18] - rows[i - 1][18]) / dt;
-      EXPECT_NEAR(th_dd * vehicle.inertia_y / vehicle.arm_length, r[21], 2e-3 * std::abs(r[21]) + 2e-5);
+      EXPECT_NEAR(th_dd * vehicle.inertia_y / vehicle.arm_length, r[21],
+                  2e-3 * std::abs(r[21]) + 2e-5);
     }
   }
   // deterministic: the same text twice
@@ -498,7 +509,8 @@ TEST(PlanCsv, RebuildingFromSamplesReproducesAPolynomialEverywhere) {
       for (int k = 0; k <= 4; ++k) {
         // rounding grows with the derivative order (the basis derivatives scale like N^k)
         const double want = value(a, k, t);
-        EXPECT_NEAR(J(a, k), want, 1e-9 * std::pow(10.0, k) * (1 + std::abs(want))) << t << " " << k;
+        EXPECT_NEAR(J(a, k), want, 1e-9 * std::pow(10.0, k) * (1 + std::abs(want)))
+            << t << " " << k;
       }
     }
   }
@@ -547,7 +559,7 @@ TEST(AtomicFile, CommitReplacesAndAbandonLeavesNothing) {
     cli::AtomicFile f(path);
     f.write("partial");
     EXPECT_EQ(read_file(path), "old\n");  // not visible before commit
-  }  // abandoned
+  }                                       // abandoned
   EXPECT_EQ(read_file(path), "old\n");
   EXPECT_EQ(list_dir(dir.path()), std::vector<std::string>{"out.csv"});
   cli::write_file_atomically(path, "new\n");

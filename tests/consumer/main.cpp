@@ -12,7 +12,10 @@ int main() {
   FlatJet jet = FlatJet::Zero();
   jet(0, 2) = 1.0;
   const FlatStateInput xu = FlatnessMap(VehicleParameters{})(jet);
-  auto rhs = [](double, const double* y, double* ydot) { ydot[0] = -y[0]; return 0; };
+  auto rhs = [](double, const double* y, double* ydot) {
+    ydot[0] = -y[0];
+    return 0;
+  };
   CvodeIntegrator integrator(1, rhs);
   integrator.reset(0.0, Eigen::VectorXd::Ones(1));
   const bool ok = integrator.advance_to(1.0) == IntegratorStatus::kOk &&

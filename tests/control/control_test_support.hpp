@@ -8,8 +8,8 @@
 
 #include "flat_test_trajectories.hpp"
 #include "flatquad/flatness/flat_jet.hpp"
-#include "flatquad/trajectory/flat_trajectory.hpp"
 #include "flatquad/spline/knot_vector.hpp"
+#include "flatquad/trajectory/flat_trajectory.hpp"
 
 namespace flatquad::testing {
 

@@ -115,7 +115,7 @@ TEST(DisturbanceExpression, ConstantNamesMustNotShadowTimeConstantsOrBuiltins) {
     EXPECT_EQ(constant_name_problem(name), "") << name;
   }
   EXPECT_THROW(DisturbanceExpression("A", "d", {{"A", 1.0}, {"A", 2.0}}), Error);  // twice
-  EXPECT_THROW(DisturbanceExpression("A", "d", {{"A", std::nan("")}}), Error);    // not finite
+  EXPECT_THROW(DisturbanceExpression("A", "d", {{"A", std::nan("")}}), Error);     // not finite
 }
 
 }  // namespace

@@ -10,8 +10,8 @@
 #include <complex>
 #include <vector>
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "flatquad/control/disturbance_observer.hpp"
@@ -198,7 +198,8 @@ TEST(ExtendedStateObserver, StartupObserverIsTheFirstTwoStatesWithTheFirstTwoGai
     const ExtendedStateObserver o(d);
     // continuous: the roots of s^2 + L0 s + L1
     const double L0 = o.gains()[0], L1 = o.gains()[1];
-    for (const Complex p : o.startup_poles()) EXPECT_NEAR(std::abs(p * p + L0 * p + L1), 0.0, 1e-9 * L1);
+    for (const Complex p : o.startup_poles())
+      EXPECT_NEAR(std::abs(p * p + L0 * p + L1), 0.0, 1e-9 * L1);
     // derivative states frozen at zero in the rate
     ExtendedStateObserver::Vector z;
     z << 0.1, 0.2, 0.0, 0.0;
@@ -235,8 +236,7 @@ TEST(ExtendedStateObserver, RejectsInvalidDesignsNamingTheKey) {
   EXPECT_NE(message(bandwidth(2, std::nan(""))).find("bandwidth"), std::string::npos);
   EXPECT_NE(message(poles({{-1.0, 0.0}, {2.0, 0.0}})).find("negative real part"),
             std::string::npos);
-  EXPECT_NE(message(poles({{-1.0, 1.0}, {-1.0, 0.5}})).find("conjugate pairs"),
-            std::string::npos);
+  EXPECT_NE(message(poles({{-1.0, 1.0}, {-1.0, 0.5}})).find("conjugate pairs"), std::string::npos);
   EXPECT_EQ(message(bandwidth(3, 10.0)), "");
 }
 

@@ -10,9 +10,9 @@
 #include <gtest/gtest.h>
 
 #include "flatquad/control/trajectory_tracker.hpp"
-#include "flatquad/trajectory/flat_trajectory.hpp"
 #include "flatquad/spline/bspline.hpp"
 #include "flatquad/spline/knot_vector.hpp"
+#include "flatquad/trajectory/flat_trajectory.hpp"
 
 namespace {
 

@@ -111,8 +111,8 @@ TEST(FlownPathClearance, DistancesAgreeWithBruteForceOverBothSurfaces) {
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
     SCOPED_TRACE(c.obstacles[i].name);
     for (const bool with_margin : {false, true}) {
-      const ConstraintSurface s = with_margin ? constraint_surface(obstacles[i], margin)
-                                              : nominal_surface(obstacles[i]);
+      const ConstraintSurface s =
+          with_margin ? constraint_surface(obstacles[i], margin) : nominal_surface(obstacles[i]);
       const ClosestApproach& a = with_margin ? c.obstacles[i].margin : c.obstacles[i].nominal;
       const double brute = brute_force(path, duration, s);
       ASSERT_GT(brute, 0.01);  // outside: the exact distance must not exceed any sampled one

@@ -7,12 +7,12 @@
 // sampled loop at 500 Hz, and the autopilot API (reset, step, set_applied_input).
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <complex>
+#include <cstdio>
 #include <functional>
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "control_test_support.hpp"
@@ -60,7 +60,8 @@ TEST(ObserverClosedLoop, WithoutDisturbanceTheObserverChangesNothing) {
     const TrajectoryTracker<PolynomialReference> base(
         reference, FlatnessController(plain, VehicleParameters{}));
     const SimulationResult a = simulate_closed_loop(base, plant, sim);
-    const SimulationResult b = simulate_closed_loop(observer_tracker(reference, observed), plant, sim);
+    const SimulationResult b =
+        simulate_closed_loop(observer_tracker(reference, observed), plant, sim);
     ASSERT_TRUE(a.ok() && b.ok()) << a.message << b.message;
     ASSERT_EQ(a.samples.size(), b.samples.size());
     double gap = 0.0, estimate = 0.0;
@@ -91,8 +92,8 @@ TEST(ObserverClosedLoop, ConstantForceAndTorqueLeaveNoSteadyErrorWhileFbKeepsIts
     for (int order = 1; order <= kMaxObserverOrder; ++order) {
       ObserverOptions o;
       o.translational.order = o.rotational.order = order;
-      const SimulationResult r =
-          simulate_closed_loop(observer_tracker(hover, kind, vehicle, o), plant, SimulationOptions{});
+      const SimulationResult r = simulate_closed_loop(observer_tracker(hover, kind, vehicle, o),
+                                                      plant, SimulationOptions{});
       ASSERT_TRUE(r.ok()) << r.message;
       EXPECT_LT(r.samples.back().error.norm(), 1e-6) << to_string(kind) << " order " << order;
       // the translational estimates are the forces / M
@@ -142,9 +143,9 @@ TEST(ObserverClosedLoop, AHoverBeforeTheMissionStartsItFromWhereTheDisturbanceLe
   EXPECT_NEAR(a.metrics.control_effort[0], u1 * u1 * 3.0, 1e-4 * u1 * u1 * 3.0);
   for (const bool sampled : {false, true}) {
     sim.control_rate = sampled ? 500.0 : 0.0;
-    const SimulationResult b = simulate_closed_loop(
-        observer_tracker(hover, ControllerKind::kFeedbackObserver, vehicle), constant_disturbance(d),
-        sim);
+    const SimulationResult b =
+        simulate_closed_loop(observer_tracker(hover, ControllerKind::kFeedbackObserver, vehicle),
+                             constant_disturbance(d), sim);
     ASSERT_TRUE(b.ok()) << b.message;
     EXPECT_LT(b.metrics.max_error_3d, 1e-6) << (sampled ? "sampled" : "continuous");
     EXPECT_NEAR(b.samples.front().estimate[0], d[0] / vehicle.mass, 1e-8);
@@ -162,8 +163,7 @@ double sinusoid_error_gain(const ExtendedStateObserver& o, double omega) {
   Eigen::VectorXcd e_last = Eigen::VectorXcd::Zero(n);
   e_last[n - 1] = 1.0;
   const std::complex<double> jw(0.0, omega);
-  const Eigen::VectorXcd x =
-      (jw * Eigen::MatrixXcd::Identity(n, n) - M).fullPivLu().solve(e_last);
+  const Eigen::VectorXcd x = (jw * Eigen::MatrixXcd::Identity(n, n) - M).fullPivLu().solve(e_last);
   return std::abs(x[1]) * std::pow(omega, o.order());
 }
 
@@ -194,7 +194,8 @@ TEST(ObserverClosedLoop, EstimatesConvergeToTheInjectedDisturbances) {
                          const std::function<Disturbance(double)>& d) {
     double worst = 0.0;
     for (const TrackingSample& s : r.samples) {
-      if (s.t >= t_from) worst = std::max(worst, (s.estimate - truth(d(s.t))).cwiseAbs().maxCoeff());
+      if (s.t >= t_from)
+        worst = std::max(worst, (s.estimate - truth(d(s.t))).cwiseAbs().maxCoeff());
     }
     return worst;
   };
@@ -203,7 +204,8 @@ TEST(ObserverClosedLoop, EstimatesConvergeToTheInjectedDisturbances) {
   const auto constant = [c](double) { return c; };
   const auto ramp = [c](double t) { return Disturbance(c * (1.0 + 0.2 * t)); };
   for (int order = 1; order <= 3; ++order) {
-    EXPECT_LT(worst_after(run(order, constant), 3.0, constant), 1e-7) << "constant, order " << order;
+    EXPECT_LT(worst_after(run(order, constant), 3.0, constant), 1e-7)
+        << "constant, order " << order;
   }
   for (int order = 2; order <= 3; ++order) {
     EXPECT_LT(worst_after(run(order, ramp), 3.0, ramp), 1e-6) << "ramp, order " << order;
@@ -233,7 +235,8 @@ TEST(ObserverClosedLoop, EstimatesConvergeToTheInjectedDisturbances) {
     const double expected = 0.5 * truth(c)[0] * sinusoid_error_gain(obs, omega);
     double amplitude = 0.0;
     for (const TrackingSample& s : r.samples) {
-      if (s.t >= 5.0) amplitude = std::max(amplitude, std::abs(truth(wave(s.t))[0] - s.estimate[0]));
+      if (s.t >= 5.0)
+        amplitude = std::max(amplitude, std::abs(truth(wave(s.t))[0] - s.estimate[0]));
     }
     EXPECT_NEAR(amplitude, expected, 0.05 * expected + 1e-9);
     EXPECT_GT(expected, 1e-8);

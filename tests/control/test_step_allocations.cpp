@@ -116,7 +116,8 @@ TEST(StepAllocations, NoAllocationPerStepAfterTheFirst) {
 TEST(StepAllocations, ObserverStepsAllocateNothingWhateverThePeriod) {
   // fb_dob / ff_dob with their observer: reset, then steps at a varying period (the observer's
   // matrices are recomputed whenever it changes), through the start-up phase and beyond.
-  static_assert(noexcept(std::declval<ObserverTracker<>&>().step(0.0, std::declval<const State&>())));
+  static_assert(
+      noexcept(std::declval<ObserverTracker<>&>().step(0.0, std::declval<const State&>())));
   const VehicleParameters vehicle;
   const FlatTrajectory reference = flatquad::testing::curved_trajectory(5.0);
   const FlatnessMap map(vehicle);

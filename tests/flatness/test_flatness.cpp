@@ -71,11 +71,14 @@ TEST(FlatnessMap, BrunovskyMapInvertsTheFlatnessMap) {
       if (xu.status != FlatnessStatus::kOk) continue;  // aggressive samples may point thrust down
       ++checked;
       FlatnessStatus status{};
-      const GeneralizedState xhat = brunovsky_state(xu.state, F(2, 2), F(2, 3), kVehicle.gravity, &status);
+      const GeneralizedState xhat =
+          brunovsky_state(xu.state, F(2, 2), F(2, 3), kVehicle.gravity, &status);
       ASSERT_EQ(status, FlatnessStatus::kOk);
       GeneralizedState expected;
-      expected << F(0, 0), F(0, 1), F(0, 2), F(0, 3), F(1, 0), F(1, 1), F(1, 2), F(1, 3), F(2, 0), F(2, 1);
-      for (int i = 0; i < 10; ++i) EXPECT_NEAR(xhat[i], expected[i], 1e-11 * (1 + std::abs(expected[i])));
+      expected << F(0, 0), F(0, 1), F(0, 2), F(0, 3), F(1, 0), F(1, 1), F(1, 2), F(1, 3), F(2, 0),
+          F(2, 1);
+      for (int i = 0; i < 10; ++i)
+        EXPECT_NEAR(xhat[i], expected[i], 1e-11 * (1 + std::abs(expected[i])));
     }
   }
   EXPECT_GT(checked, 200);
@@ -87,7 +90,8 @@ TEST(FlatnessMap, Dual2GradientsOfTheInputMapsMatchFiniteDifferences) {
     const auto traj = PolynomialTrajectory::random(seed);
     const FlatJet F = traj.jet(1.7);
     // inputs ordered x2 x3 x4 y2 y3 y4 z2 z3 z4
-    std::array<double, 9> a{F(0, 2), F(0, 3), F(0, 4), F(1, 2), F(1, 3), F(1, 4), F(2, 2), F(2, 3), F(2, 4)};
+    std::array<double, 9> a{F(0, 2), F(0, 3), F(0, 4), F(1, 2), F(1, 3),
+                            F(1, 4), F(2, 2), F(2, 3), F(2, 4)};
     const auto u3 = [&](const auto& v) {
       return flat::roll_torque(kVehicle, v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8]);
     };
@@ -116,7 +120,8 @@ TEST(FlatnessMap, PaperSmallAngleFormulaDiffersFromTheExactPitchAcceleration) {
   const double g = kVehicle.gravity;
   F(0, 2) = g * std::tan(20.0 * M_PI / 180.0);
   F(0, 4) = 3.0;
-  const double exact = flat::pitch_acceleration(F(0, 2), F(0, 3), F(0, 4), F(2, 2), F(2, 3), F(2, 4), g);
+  const double exact =
+      flat::pitch_acceleration(F(0, 2), F(0, 3), F(0, 4), F(2, 2), F(2, 3), F(2, 4), g);
   const double tan_dd = F(0, 4) / g;  // bracket of (45) with v3 = v3' = v3'' = 0
   const double c = std::cos(20.0 * M_PI / 180.0);
   EXPECT_NEAR(exact, tan_dd * c * c, 1e-12);

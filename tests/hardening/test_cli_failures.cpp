@@ -100,8 +100,9 @@ void expect_plan_failure(const std::string& scenario, const std::string& solver,
   write_file(dir / "plan.csv", "OLD\n");
 
   // without --save-failed: nothing but the summary
-  ToolRun r = run_in(dir, capture,
-                 {kPlan, "s.yaml", "-o", "plan.csv", "--summary", "plan.json", "--solver", solver});
+  ToolRun r =
+      run_in(dir, capture,
+             {kPlan, "s.yaml", "-o", "plan.csv", "--summary", "plan.json", "--solver", solver});
   EXPECT_EQ(r.result.exit_code, 1) << r.result.out << r.result.err;
   ASSERT_EQ(r.errors.size(), 1u) << r.result.err;
   const std::string& e = r.errors[0];
@@ -123,7 +124,8 @@ void expect_plan_failure(const std::string& scenario, const std::string& solver,
   EXPECT_FALSE(fs::exists(dir / "out"));
 
   // with --save-failed: the last iterate, in a separate file that says what it is
-  r = run_in(dir, capture, {kPlan, "s.yaml", "-o", "plan.csv", "--solver", solver, "--save-failed"});
+  r = run_in(dir, capture,
+             {kPlan, "s.yaml", "-o", "plan.csv", "--solver", solver, "--save-failed"});
   EXPECT_EQ(r.result.exit_code, 1);
   EXPECT_EQ(read_file(dir / "plan.csv"), "OLD\n");
   ASSERT_TRUE(fs::exists(dir / "plan.failed.csv"));
@@ -166,7 +168,8 @@ TEST(PlanFailures, NonFiniteValuesInsideTheCallbacksAreCaughtAndReported) {
 }
 
 /// Runs flatquad-track on `scenario` with `controllers`; expects exit 1 and returns the errors.
-ToolRun track_failure(const TempDir& dir, const std::string& scenario, const std::string& controllers) {
+ToolRun track_failure(const TempDir& dir, const std::string& scenario,
+                      const std::string& controllers) {
   TempDir capture("capture");
   write_file(dir / "s.yaml", scenario);
   ToolRun r = run_in(dir, capture, {kTrack, "s.yaml", "-o", "out", "--controller", controllers});
@@ -246,7 +249,7 @@ TEST(TrackBeyondThePlan, RunsLongerThanTheReferenceCompleteAndHoverAtTheGoal) {
     EXPECT_DOUBLE_EQ(last[0], 7.0);
     const double goal[3] = {3, 2, 2};
     for (int a = 0; a < 3; ++a) {
-      EXPECT_DOUBLE_EQ(last[1 + a], goal[a]);  // x_ref .. z_ref: held
+      EXPECT_DOUBLE_EQ(last[1 + a], goal[a]);   // x_ref .. z_ref: held
       EXPECT_NEAR(last[4 + a], goal[a], 1e-6);  // x .. z
       EXPECT_NEAR(last[7 + a], 0.0, 1e-6);      // vx .. vz
     }

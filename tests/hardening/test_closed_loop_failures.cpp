@@ -13,10 +13,10 @@
 
 #include "flatquad/control/flatness_controllers.hpp"
 #include "flatquad/control/trajectory_tracker.hpp"
-#include "flatquad/trajectory/flat_trajectory.hpp"
 #include "flatquad/simulation/closed_loop.hpp"
 #include "flatquad/simulation/cvode_integrator.hpp"
 #include "flatquad/spline/knot_vector.hpp"
+#include "flatquad/trajectory/flat_trajectory.hpp"
 
 namespace {
 
@@ -145,8 +145,7 @@ TEST(ClosedLoopFailures, IntegratorFailureReportsTheTrueStateWhereItStopped) {
   ASSERT_FALSE(r.samples.empty());
   EXPECT_LE(r.samples.back().t, r.failure_time);
   for (std::size_t k = 0; k < r.samples.size(); ++k) {
-    EXPECT_NEAR((r.samples[k].state - reference.samples[k].state).cwiseAbs().maxCoeff(), 0.0,
-                1e-6);
+    EXPECT_NEAR((r.samples[k].state - reference.samples[k].state).cwiseAbs().maxCoeff(), 0.0, 1e-6);
   }
 }
 

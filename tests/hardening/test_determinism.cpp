@@ -18,9 +18,9 @@ namespace {
 
 using flatquad::testing::list_dir;
 using flatquad::testing::read_file;
-using flatquad::testing::without_timings;
 using flatquad::testing::run_command;
 using flatquad::testing::TempDir;
+using flatquad::testing::without_timings;
 using flatquad::testing::write_file;
 namespace cli = flatquad::cli;
 namespace fs = std::filesystem;
@@ -116,7 +116,8 @@ void expect_same_plan(const flatquad::PlanResult& a, const flatquad::PlanResult&
   ASSERT_EQ(a.has_trajectory(), b.has_trajectory());
   ASSERT_TRUE(a.has_trajectory());
   for (int axis = 0; axis < 3; ++axis) {
-    EXPECT_TRUE(a.trajectory.bspline().control_points(axis) == b.trajectory.bspline().control_points(axis))
+    EXPECT_TRUE(a.trajectory.bspline().control_points(axis) ==
+                b.trajectory.bspline().control_points(axis))
         << "axis " << axis;
   }
 }
@@ -127,7 +128,8 @@ void expect_same_run(const flatquad::SimulationResult& a, const flatquad::Simula
   EXPECT_EQ(a.statistics.steps, b.statistics.steps);
   ASSERT_EQ(a.samples.size(), b.samples.size());
   for (std::size_t i = 0; i < a.samples.size(); ++i) {
-    if (!(a.samples[i].state == b.samples[i].state) || !(a.samples[i].input == b.samples[i].input)) {
+    if (!(a.samples[i].state == b.samples[i].state) ||
+        !(a.samples[i].input == b.samples[i].input)) {
       ADD_FAILURE() << "sample " << i << " (t = " << a.samples[i].t << ") differs";
       return;
     }
@@ -206,8 +208,9 @@ TEST(Reentrancy, APlannerAndASimulationSideBySide) {
   const flatquad::PlanResult planned = cli::run_planner(s.problem, s.planner);
   ASSERT_EQ(planned.status, flatquad::PlanStatus::kVerified);
   const flatquad::PlanResult plan_alone = cli::run_planner(sim1.problem, sim1.planner);
-  const flatquad::SimulationResult run_alone = cli::run_tracking(
-      s.track, flatquad::ControllerKind::kRobustFeedback, s.problem.vehicle, planned.trajectory.bspline());
+  const flatquad::SimulationResult run_alone =
+      cli::run_tracking(s.track, flatquad::ControllerKind::kRobustFeedback, s.problem.vehicle,
+                        planned.trajectory.bspline());
   flatquad::PlanResult plan_together;
   flatquad::SimulationResult run_together;
   concurrently(1, [&](int i) {

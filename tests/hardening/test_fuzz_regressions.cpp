@@ -32,8 +32,8 @@ const std::string kRegressions = FLATQUAD_FUZZ_REGRESSION_DIR;
 const std::string kCorpus = std::string(FLATQUAD_FUZZ_DIR) + "/corpus";
 
 TEST(FuzzRegressions, ScenarioInputs) {
-  const auto files = files_in({kRegressions + "/scenario", kCorpus + "/scenario",
-                               FLATQUAD_SCENARIO_DIR});
+  const auto files =
+      files_in({kRegressions + "/scenario", kCorpus + "/scenario", FLATQUAD_SCENARIO_DIR});
   EXPECT_GE(files.size(), 7u);  // at least the scenarios/ seeds
   for (const auto& f : files) {
     EXPECT_EQ(flatquad::fuzz::check_scenario(read_file(f)), "") << f;
@@ -69,15 +69,14 @@ TEST(FuzzRegressions, TheChecksCatchWhatTheyMustCatch) {
   // without anything after the location, a trajectory that is not finite or has no duration.
   using flatquad::cli::InputError;
   using flatquad::cli::SourceLocation;
-  EXPECT_EQ(fz::detail::check_message(InputError({"fuzz.yaml", 3, 1}, "x: expected y"), "fuzz.yaml"),
-            "");
+  EXPECT_EQ(
+      fz::detail::check_message(InputError({"fuzz.yaml", 3, 1}, "x: expected y"), "fuzz.yaml"), "");
   EXPECT_NE(fz::detail::check_message(InputError({"other.yaml", 3, 1}, "x"), "fuzz.yaml"), "");
   EXPECT_NE(fz::detail::check_message(InputError({"fuzz.yaml", 0, 0}, ""), "fuzz.yaml"), "");
-  const flatquad::FlatTrajectory good =
-      flatquad::cli::trajectory_from_samples(
-          flatquad::cli::read_plan_csv_text(read_file(kCorpus + "/plan_csv/nominal-5hz.csv"),
-                                            "seed.csv"),
-          "seed.csv");
+  const flatquad::FlatTrajectory good = flatquad::cli::trajectory_from_samples(
+      flatquad::cli::read_plan_csv_text(read_file(kCorpus + "/plan_csv/nominal-5hz.csv"),
+                                        "seed.csv"),
+      "seed.csv");
   EXPECT_EQ(fz::detail::check_trajectory(good), "");
 }
 

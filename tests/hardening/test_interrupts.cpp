@@ -22,10 +22,10 @@ namespace {
 
 using flatquad::testing::list_dir;
 using flatquad::testing::read_file;
-using flatquad::testing::without_timings;
 using flatquad::testing::start_command;
 using flatquad::testing::TempDir;
 using flatquad::testing::wait_command;
+using flatquad::testing::without_timings;
 using flatquad::testing::write_file;
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;

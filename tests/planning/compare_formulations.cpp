@@ -162,10 +162,12 @@ int main(int argc, char** argv) {
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   auto plan_row = [](const char* name, const PlanResult& r, double median_ms) {
-    std::printf("%-30s %-10s vars %4d rows %4d solves %2d objective %.6f jerk %.6f  %10.2f ms\n",
-                name, to_string(r.status), r.num_variables, r.num_constraints, r.solves,
-                r.objective, r.has_trajectory() ? testing::derivative_cost(testing::sampler(r.trajectory), 0.0, 5.0) : -1.0,
-                median_ms);
+    std::printf(
+        "%-30s %-10s vars %4d rows %4d solves %2d objective %.6f jerk %.6f  %10.2f ms\n", name,
+        to_string(r.status), r.num_variables, r.num_constraints, r.solves, r.objective,
+        r.has_trajectory() ? testing::derivative_cost(testing::sampler(r.trajectory), 0.0, 5.0)
+                           : -1.0,
+        median_ms);
   };
   plan_row("flat / Ipopt", flat_plan, flat_planned.median_ms);
   plan_row("flat / NLopt SLSQP", nlopt_plan, nlopt_planned.median_ms);

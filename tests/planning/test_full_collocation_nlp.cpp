@@ -11,9 +11,9 @@
 
 #include "allocation_counter.hpp"
 
+#include "derivative_check.hpp"
 #include "flatquad/model/quadrotor_model.hpp"
 #include "flatquad/planning/full_collocation/full_collocation_nlp.hpp"
-#include "derivative_check.hpp"
 #include "paper_scenarios.hpp"
 
 namespace flatquad {

@@ -165,10 +165,10 @@ TEST(FullCollocationSolve, ScreeningKeepsFewerRowsAndTheSameVerifiedOptimum) {
   // the same route: every obstacle passed on the same side, within 0.2 m everywhere (measured
   // 0.089 m: refinement placed its rows between nodes elsewhere)
   for (const Superellipsoid& ob : problem.obstacles) {
-    EXPECT_EQ(testing::winding_number(testing::sampler(fewer.trajectory),
-                                      testing::sampler(every.trajectory), 0.0, 5.0,
-                                      ob.center.head<2>()),
-              0)
+    EXPECT_EQ(
+        testing::winding_number(testing::sampler(fewer.trajectory),
+                                testing::sampler(every.trajectory), 0.0, 5.0, ob.center.head<2>()),
+        0)
         << ob.name;
   }
   double distance = 0.0;
@@ -246,16 +246,20 @@ TEST_F(VerifiedPlans, BothMethodsVerifyOnTheSameGrid) {
 TEST_F(VerifiedPlans, SameHomotopyClassAsTheFlatPlan) {
   ASSERT_TRUE(full_->has_trajectory() && flat_->has_trajectory());
   for (const Superellipsoid& ob : testing::paper_obstacles()) {
-    EXPECT_EQ(testing::winding_number(testing::sampler(full_->trajectory), testing::sampler(flat_->trajectory), 0.0, 5.0, ob.center.head<2>()),
-              0)
+    EXPECT_EQ(
+        testing::winding_number(testing::sampler(full_->trajectory),
+                                testing::sampler(flat_->trajectory), 0.0, 5.0, ob.center.head<2>()),
+        0)
         << ob.name;
   }
   // Both fly at the paper's altitude z = 0, where the planar test is the right one.
   double z_max = 0.0, distance = 0.0;
   for (int i = 0; i <= 500; ++i) {
     const double t = 5.0 * i / 500;
-    z_max = std::max({z_max, std::abs(full_->trajectory.jet(t)(2, 0)), std::abs(flat_->trajectory.jet(t)(2, 0))});
-    distance = std::max(distance, (full_->trajectory.jet(t).col(0) - flat_->trajectory.jet(t).col(0)).norm());
+    z_max = std::max({z_max, std::abs(full_->trajectory.jet(t)(2, 0)),
+                      std::abs(flat_->trajectory.jet(t)(2, 0))});
+    distance = std::max(distance,
+                        (full_->trajectory.jet(t).col(0) - flat_->trajectory.jet(t).col(0)).norm());
   }
   EXPECT_LT(z_max, 1e-2);
   EXPECT_LT(distance, 0.2);  // measured 0.066 m: the same route

@@ -88,7 +88,8 @@ TEST(PaperSimulation1, SolvesVerifiesAndMeetsTheBoundaryStates) {
     const FlatJet J = r.trajectory.bspline().jet<4>(2.5 * (tau + 1.0));
     for (const Superellipsoid& ob : p.obstacles) {
       const ConstraintSurface s = constraint_surface(ob, p.safety_margin);
-      EXPECT_GT(level_set<PowerMethod::kStdPow>(s, J(0, 0), J(1, 0), J(2, 0)), -1e-6) << ob.name << " " << tau;
+      EXPECT_GT(level_set<PowerMethod::kStdPow>(s, J(0, 0), J(1, 0), J(2, 0)), -1e-6)
+          << ob.name << " " << tau;
     }
     EXPECT_GT(J(2, 2) + p.vehicle.gravity, p.bounds.min_lift_acceleration);
     for (int a = 0; a < 3; ++a) {
@@ -135,7 +136,8 @@ TEST(PaperSimulation1, LiteralFormulationViolatesTheObstaclesBetweenNodes) {
     const ConstraintSurface s = constraint_surface(ob, p.safety_margin);
     for (int k = 0; k < tau.size(); ++k) {
       const Eigen::Vector3d q = r.trajectory.bspline().jet<0>(2.5 * (tau[k] + 1.0)).col(0);
-      EXPECT_GT(level_set<PowerMethod::kStdPow>(s, q[0], q[1], q[2]), -1e-7) << ob.name << " node " << k;
+      EXPECT_GT(level_set<PowerMethod::kStdPow>(s, q[0], q[1], q[2]), -1e-7)
+          << ob.name << " node " << k;
     }
   }
   // between them it does not: reported, and confirmed by independent sampling
@@ -191,7 +193,9 @@ TEST(PaperSimulation1, EquivalentFormulationsReachTheSameOptimum) {
     double worst = 0.0;
     for (int k = 0; k <= 500; ++k) {
       const double t = 5.0 * k / 500;
-      worst = std::max(worst, (r.trajectory.bspline().jet<0>(t) - reference.trajectory.bspline().jet<0>(t)).norm());
+      worst = std::max(
+          worst,
+          (r.trajectory.bspline().jet<0>(t) - reference.trajectory.bspline().jet<0>(t)).norm());
     }
     EXPECT_LT(worst, 1e-4) << variant;
   }

@@ -155,7 +155,9 @@ TEST(MinimumEffort, SolvesAndIsTheIntegralOfTheExactInputs) {
   double worst = 0.0;
   for (int k = 0; k <= 500; ++k) {
     const double t = 5.0 * k / 500.0;
-    worst = std::max(worst, (fine.trajectory.bspline().jet<0>(t) - coarse.trajectory.bspline().jet<0>(t)).norm());
+    worst = std::max(
+        worst,
+        (fine.trajectory.bspline().jet<0>(t) - coarse.trajectory.bspline().jet<0>(t)).norm());
   }
   EXPECT_LT(worst, 1e-6);
 }

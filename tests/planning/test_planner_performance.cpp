@@ -10,11 +10,11 @@
 
 #include "flatquad/detail/autodiff/dual1.hpp"
 #include "flatquad/detail/autodiff/dual2.hpp"
+#include "flatquad/planning/detail/point_functions.hpp"
 #include "flatquad/planning/flat/flat_planning_nlp.hpp"
 #include "flatquad/planning/initial_guess.hpp"
 #include "flatquad/planning/planner.hpp"
 #include "flatquad/planning/verification.hpp"
-#include "flatquad/planning/detail/point_functions.hpp"
 #include "flatquad/solvers/blas_threads.hpp"
 #include "paper_scenarios.hpp"
 #include "planning_test_helpers.hpp"
@@ -175,7 +175,8 @@ TEST(Replanning, PreviousRowsMakeTheFirstSolveVerified) {
     p.solver.name = solver;
     const PlanResult cold = plan(p);
     ASSERT_EQ(cold.status, PlanStatus::kVerified) << solver << ": " << cold.message;
-    ASSERT_GT(cold.solves, 1) << solver << ": the cold plan needs refinement (else the test is moot)";
+    ASSERT_GT(cold.solves, 1) << solver
+                              << ": the cold plan needs refinement (else the test is moot)";
     PlannerOptions o;
     o.initial_trajectory = cold.trajectory.bspline();
     o.initial_rows = cold.row_sites;
@@ -188,7 +189,8 @@ TEST(Replanning, PreviousRowsMakeTheFirstSolveVerified) {
     const double tolerance = solver == "nlopt" ? 1e-6 : 2e-3;
     EXPECT_NEAR(warm.objective, cold.objective, tolerance * cold.objective) << solver;
     double depth = 0.0;
-    EXPECT_LT(fqt::worst_obstacle_violation(p, warm.trajectory.bspline(), 20000, &depth), 1e-3) << solver;
+    EXPECT_LT(fqt::worst_obstacle_violation(p, warm.trajectory.bspline(), 20000, &depth), 1e-3)
+        << solver;
     EXPECT_LT(depth, 1e-4) << solver;
   }
 }

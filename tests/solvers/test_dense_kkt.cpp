@@ -1,5 +1,5 @@
-// The dense KKT solver (solvers/detail/ipopt_dense_kkt.hpp), first through the MA27 contract alone, the
-// way Ipopt 3.11 drives it, against an independent dense solve (Eigen's FullPivLU) and an
+// The dense KKT solver (solvers/detail/ipopt_dense_kkt.hpp), first through the MA27 contract alone,
+// the way Ipopt 3.11 drives it, against an independent dense solve (Eigen's FullPivLU) and an
 // independent inertia (Eigen's SelfAdjointEigenSolver); then inside Ipopt, against MUMPS.
 #include <algorithm>
 #include <cmath>
@@ -8,8 +8,8 @@
 #include <thread>
 #include <vector>
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 #include "allocation_counter.hpp"
 #include "flatquad/planning/planner.hpp"
@@ -128,8 +128,8 @@ struct Ma27Driver {
     std::vector<double> w(static_cast<std::size_t>(maxfrt));
     std::vector<int> iw1(static_cast<std::size_t>(nsteps));
     int la = static_cast<int>(a.size()), liw = static_cast<int>(iw.size());
-    dk::ma27cd(&n, a.data(), &la, iw.data(), &liw, w.data(), &maxfrt, x.data(), iw1.data(),
-               &nsteps, icntl, cntl);
+    dk::ma27cd(&n, a.data(), &la, iw.data(), &liw, w.data(), &maxfrt, x.data(), iw1.data(), &nsteps,
+               icntl, cntl);
     return x;
   }
 };
@@ -207,7 +207,8 @@ TEST(DenseKkt, SolvesIpoptsKktSystemsAndCountsTheirInertia) {
     ASSERT_EQ(drv.ad_flag, 0);
     ASSERT_EQ(drv.factor(t.a), 0) << "trial " << trial;
     EXPECT_EQ(drv.negative, negative_eigenvalues(K)) << "trial " << trial;
-    const Eigen::VectorXd b = Eigen::VectorXd::NullaryExpr(K.rows(), [&] { return std::normal_distribution<double>()(rng); });
+    const Eigen::VectorXd b = Eigen::VectorXd::NullaryExpr(
+        K.rows(), [&] { return std::normal_distribution<double>()(rng); });
     const Eigen::VectorXd x = drv.solve(b);
     const Eigen::VectorXd reference = K.fullPivLu().solve(b);
     // as accurate as full pivoting (K spans up to 20 decades: both residuals are judged
@@ -237,7 +238,9 @@ TEST(DenseKkt, PairsEveryInequalityWithItsSlack) {
   int dense = 0, pairs = 0;
   for (int i = 0; i < t.n; ++i) {
     if (drv.ikeep[static_cast<std::size_t>(i)] < 0) ++dense;
-    if (drv.ikeep[static_cast<std::size_t>(i)] >= 0 && drv.ikeep[static_cast<std::size_t>(2 * t.n + i)] == 0) ++pairs;
+    if (drv.ikeep[static_cast<std::size_t>(i)] >= 0 &&
+        drv.ikeep[static_cast<std::size_t>(2 * t.n + i)] == 0)
+      ++pairs;
   }
   EXPECT_EQ(dense, sh.nx + sh.ne);
   EXPECT_EQ(pairs, sh.ni);
@@ -270,7 +273,8 @@ TEST(DenseKkt, SolvesGeneralSparseSymmetricMatrices) {
         if (edge(rng)) K(i, j) = K(j, i) = g(rng), S(i, j) = 1;
       }
     }
-    if (std::abs(K.fullPivLu().determinant()) < 1e-6) continue;  // singular by chance: see the next test
+    if (std::abs(K.fullPivLu().determinant()) < 1e-6)
+      continue;  // singular by chance: see the next test
     const Triplets t = from_dense(K, S, rng);
     Ma27Driver drv(t);
     ASSERT_EQ(drv.ad_flag, 0);
@@ -429,7 +433,8 @@ TEST(DenseKktInIpopt, PlansThePaperScenarioAsMumpsDoes) {
   EXPECT_NEAR(dense.objective, mumps.objective, 1e-7 * std::abs(mumps.objective));
   EXPECT_EQ(dense.total_iterations, mumps.total_iterations);
   for (int a = 0; a < 3; ++a) {
-    EXPECT_LT((dense.trajectory.bspline().control_points(a) - mumps.trajectory.bspline().control_points(a))
+    EXPECT_LT((dense.trajectory.bspline().control_points(a) -
+               mumps.trajectory.bspline().control_points(a))
                   .lpNorm<Eigen::Infinity>(),
               1e-6);
   }

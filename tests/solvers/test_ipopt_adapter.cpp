@@ -8,11 +8,11 @@
 
 #include <gtest/gtest.h>
 
+#include "disk_problem.hpp"
 #include "flatquad/planning/flat/flat_planning_nlp.hpp"
 #include "flatquad/planning/initial_guess.hpp"
 #include "flatquad/solvers/ipopt_solver.hpp"
 #include "flatquad/solvers/solve.hpp"
-#include "disk_problem.hpp"
 #include "paper_scenarios.hpp"
 #include "planning_test_helpers.hpp"
 

@@ -4,8 +4,8 @@
 #include <tuple>
 #include <vector>
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 #include "flatquad/spline/bspline.hpp"
 #include "flatquad/spline/collocation.hpp"
@@ -190,7 +190,8 @@ TEST(BSpline, SingleIntervalEqualsBernsteinBasis) {
       EXPECT_EQ(first, 0);
       const double s = 0.5 * (tau + 1.0);
       for (int i = 0; i <= p; ++i) {
-        const double binom = std::tgamma(p + 1.0) / (std::tgamma(i + 1.0) * std::tgamma(p - i + 1.0));
+        const double binom =
+            std::tgamma(p + 1.0) / (std::tgamma(i + 1.0) * std::tgamma(p - i + 1.0));
         const double bern = binom * std::pow(s, i) * std::pow(1.0 - s, p - i);
         EXPECT_NEAR(out[static_cast<std::size_t>(i)], bern, 1e-13) << "r=" << r << " i=" << i;
       }

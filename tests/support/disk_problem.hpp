@@ -20,23 +20,34 @@ enum class Fault { kNone, kNaN, kInfinity, kReturnFalse, kThrowStd, kThrowInt };
 
 inline const char* name(Callback c) {
   switch (c) {
-    case Callback::kObjective: return "objective";
-    case Callback::kGradient: return "gradient";
-    case Callback::kConstraints: return "constraints";
-    case Callback::kJacobian: return "jacobian";
-    case Callback::kHessian: return "hessian";
+    case Callback::kObjective:
+      return "objective";
+    case Callback::kGradient:
+      return "gradient";
+    case Callback::kConstraints:
+      return "constraints";
+    case Callback::kJacobian:
+      return "jacobian";
+    case Callback::kHessian:
+      return "hessian";
   }
   return "?";
 }
 
 inline const char* name(Fault f) {
   switch (f) {
-    case Fault::kNone: return "none";
-    case Fault::kNaN: return "NaN";
-    case Fault::kInfinity: return "inf";
-    case Fault::kReturnFalse: return "false";
-    case Fault::kThrowStd: return "std::exception";
-    case Fault::kThrowInt: return "int";
+    case Fault::kNone:
+      return "none";
+    case Fault::kNaN:
+      return "NaN";
+    case Fault::kInfinity:
+      return "inf";
+    case Fault::kReturnFalse:
+      return "false";
+    case Fault::kThrowStd:
+      return "std::exception";
+    case Fault::kThrowInt:
+      return "int";
   }
   return "?";
 }
@@ -103,12 +114,20 @@ class DiskProblem final : public nlp::Problem {
     if (c != callback_ || fault_ == Fault::kNone || ++calls_ < from_) return true;
     triggered_ = true;
     switch (fault_) {
-      case Fault::kNaN: values[size - 1] = std::numeric_limits<double>::quiet_NaN(); return true;
-      case Fault::kInfinity: values[0] = std::numeric_limits<double>::infinity(); return true;
-      case Fault::kReturnFalse: return false;
-      case Fault::kThrowStd: throw std::runtime_error("injected fault in the " + std::string(name(c)));
-      case Fault::kThrowInt: throw 42;
-      case Fault::kNone: break;
+      case Fault::kNaN:
+        values[size - 1] = std::numeric_limits<double>::quiet_NaN();
+        return true;
+      case Fault::kInfinity:
+        values[0] = std::numeric_limits<double>::infinity();
+        return true;
+      case Fault::kReturnFalse:
+        return false;
+      case Fault::kThrowStd:
+        throw std::runtime_error("injected fault in the " + std::string(name(c)));
+      case Fault::kThrowInt:
+        throw 42;
+      case Fault::kNone:
+        break;
     }
     return true;
   }

@@ -9,11 +9,11 @@
 namespace flatquad {
 
 enum class ControllerKind {
-  kFeedback,           ///< "fb":  exact feedback linearization, Sec. 5.1
-  kFeedforward,        ///< "ff":  exact feedforward linearization, Sec. 5.2
-  kRobustFeedback,     ///< "rfb": FB with the Lyapunov-redesign term, Sec. 6.2, (89)-(91)
-  kRobustFeedforward,  ///< "rff": FF with the Lyapunov-redesign term, Sec. 6.2, (92)-(94)
-  kFeedbackObserver,   ///< "fb_dob": FB with the disturbance observer (disturbance_observer.hpp)
+  kFeedback,             ///< "fb":  exact feedback linearization, Sec. 5.1
+  kFeedforward,          ///< "ff":  exact feedforward linearization, Sec. 5.2
+  kRobustFeedback,       ///< "rfb": FB with the Lyapunov-redesign term, Sec. 6.2, (89)-(91)
+  kRobustFeedforward,    ///< "rff": FF with the Lyapunov-redesign term, Sec. 6.2, (92)-(94)
+  kFeedbackObserver,     ///< "fb_dob": FB with the disturbance observer (disturbance_observer.hpp)
   kFeedforwardObserver,  ///< "ff_dob": FF with the disturbance observer
 };
 
@@ -37,9 +37,9 @@ inline const char* to_string(ControllerKind k) {
 
 /// Every controller, in the order of ControllerKind (the names of to_string).
 inline constexpr std::array<ControllerKind, 6> kControllerKinds{
-    ControllerKind::kFeedback,          ControllerKind::kFeedforward,
-    ControllerKind::kRobustFeedback,    ControllerKind::kRobustFeedforward,
-    ControllerKind::kFeedbackObserver,  ControllerKind::kFeedforwardObserver};
+    ControllerKind::kFeedback,         ControllerKind::kFeedforward,
+    ControllerKind::kRobustFeedback,   ControllerKind::kRobustFeedforward,
+    ControllerKind::kFeedbackObserver, ControllerKind::kFeedforwardObserver};
 
 /// The kind named `name` ("fb", "ff", "rfb", "rff", "fb_dob", "ff_dob"); false when none is.
 inline bool controller_kind_from_string(const std::string& name, ControllerKind* kind) {

@@ -66,9 +66,8 @@ struct DisturbanceEstimate {
   /// track_<name>.csv. With no arm-length error these converge to d itself.
   Eigen::Matrix<double, 5, 1> in_disturbance_units(const VehicleParameters& v) const {
     Eigen::Matrix<double, 5, 1> d;
-    d << v.mass * translational(0, 0), v.mass * translational(1, 0),
-        v.mass * translational(2, 0), v.inertia_y / v.arm_length * rotational[0],
-        v.inertia_x / v.arm_length * rotational[1];
+    d << v.mass * translational(0, 0), v.mass * translational(1, 0), v.mass * translational(2, 0),
+        v.inertia_y / v.arm_length * rotational[0], v.inertia_x / v.arm_length * rotational[1];
     return d;
   }
 };
@@ -206,11 +205,9 @@ class DisturbanceObserver {
                                                      state_index::kVz, state_index::kThetaDot,
                                                      state_index::kPhiDot};
 
-  const ExtendedStateObserver& channel(int c) const {
-    return c < 3 ? translational_ : rotational_;
-  }
-  static const ObserverChannelDiscretization& discretization(const ObserverDiscretization& d,
-                                                             int c, bool full) {
+  const ExtendedStateObserver& channel(int c) const { return c < 3 ? translational_ : rotational_; }
+  static const ObserverChannelDiscretization& discretization(const ObserverDiscretization& d, int c,
+                                                             bool full) {
     if (full) return c < 3 ? d.translational : d.rotational;
     return c < 3 ? d.translational_startup : d.rotational_startup;
   }

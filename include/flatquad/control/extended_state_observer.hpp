@@ -73,9 +73,9 @@ struct ObserverChannelOptions {
 /// Throws Error (naming `name`) unless the order is in range and every pole is finite, in the
 /// open left half plane and paired with its conjugate.
 inline void validate_observer_channel(const ObserverChannelOptions& o, const std::string& name) {
-  require(o.order >= 1 && o.order <= kMaxObserverOrder,
-          name + ".order: expected an order in [1, " + std::to_string(kMaxObserverOrder) +
-              "], got " + std::to_string(o.order));
+  require(o.order >= 1 && o.order <= kMaxObserverOrder, name + ".order: expected an order in [1, " +
+                                                            std::to_string(kMaxObserverOrder) +
+                                                            "], got " + std::to_string(o.order));
   if (!o.poles_given) {
     require(std::isfinite(o.bandwidth) && o.bandwidth > 0.0,
             name + ".bandwidth: expected a finite bandwidth > 0 rad/s, got " +
@@ -119,7 +119,8 @@ inline std::array<double, kMaxObserverChannelStates> monic_coefficients(
     }
   }
   std::array<double, kMaxObserverChannelStates> a{};
-  for (int k = 1; k <= n; ++k) a[static_cast<std::size_t>(k - 1)] = c[static_cast<std::size_t>(k)].real();
+  for (int k = 1; k <= n; ++k)
+    a[static_cast<std::size_t>(k - 1)] = c[static_cast<std::size_t>(k)].real();
   return a;
 }
 
@@ -127,8 +128,8 @@ inline std::array<double, kMaxObserverChannelStates> monic_coefficients(
 
 /// One channel's observer for a sample period T: the matrices of (O3)-(O4).
 struct ObserverChannelDiscretization {
-  double period = 0.0;  ///< T [s]; 0 means not computed
-  Eigen::Matrix4d phi = Eigen::Matrix4d::Identity();  ///< exp(A T), top-left n x n used
+  double period = 0.0;                                   ///< T [s]; 0 means not computed
+  Eigen::Matrix4d phi = Eigen::Matrix4d::Identity();     ///< exp(A T), top-left n x n used
   Eigen::Vector4d correction = Eigen::Vector4d::Zero();  ///< M = Phi^-1 L_d of (O3)
 };
 
@@ -151,8 +152,8 @@ class ExtendedStateObserver {
     for (int k = 0; k < n_; ++k) gains_[k] = a[static_cast<std::size_t>(k)];
     // The start-up observer: the first two states only, with the same first two gains, i.e. the
     // roots of s^2 + L_0 s + L_1.
-    const std::complex<double> disc = std::sqrt(std::complex<double>(
-        gains_[0] * gains_[0] - 4.0 * gains_[1], 0.0));
+    const std::complex<double> disc =
+        std::sqrt(std::complex<double>(gains_[0] * gains_[0] - 4.0 * gains_[1], 0.0));
     startup_poles_[0] = 0.5 * (-gains_[0] + disc);
     startup_poles_[1] = 0.5 * (-gains_[0] - disc);
   }

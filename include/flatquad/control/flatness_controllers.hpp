@@ -196,8 +196,7 @@ class FlatnessController {
     full.y3 += w.translational(1, 1);
     const TrackingError e = tracking_error(X, Fd, full, c);
     // (D4): the linear feedback (V1)-(V3) on that error.
-    const std::array<double, 3> v =
-        linear_feedback(K, to_array(e), {Fd(0, 4), Fd(1, 4), Fd(2, 2)});
+    const std::array<double, 3> v = linear_feedback(K, to_array(e), {Fd(0, 4), Fd(1, 4), Fd(2, 2)});
     out.error = e;
     out.v = Eigen::Vector3d(v[0], v[1], v[2]);
     out.v_bar = out.v;

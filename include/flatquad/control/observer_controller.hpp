@@ -89,10 +89,9 @@ class ObserverController {
                                      observer_.full_after(last_t_ - start_t_));
     }
     // The first tick after a reset has a zero innovation, whatever the gains.
-    corrected_ = discretization_.valid()
-                     ? observer_.correct(predicted_, measured, discretization_,
-                                         observer_.full_after(t - start_t_))
-                     : predicted_;
+    corrected_ = discretization_.valid() ? observer_.correct(predicted_, measured, discretization_,
+                                                             observer_.full_after(t - start_t_))
+                                         : predicted_;
     last_t_ = t;
     last_measured_ = measured;
     const ControlOutput out = law(Fd, measured, corrected_);

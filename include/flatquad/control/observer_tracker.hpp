@@ -19,8 +19,7 @@ template <class Reference = FlatTrajectory>
 class ObserverTracker {
  public:
   /// Throws Error unless the controller is an observer kind (fb_dob, ff_dob).
-  ObserverTracker(Reference reference, FlatnessController controller,
-                  DisturbanceObserver observer)
+  ObserverTracker(Reference reference, FlatnessController controller, DisturbanceObserver observer)
       : tracker_(std::move(reference), controller),
         observer_controller_(std::move(controller), std::move(observer)) {}
 

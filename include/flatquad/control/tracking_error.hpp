@@ -62,9 +62,8 @@ inline ReconstructedDerivatives reconstruct_quasi_static(const State& X, double 
 /// (T1)-(T2) for a thrust of acceleration (a_x, a_y, w) (u1/M times its direction) with rates
 /// (a_x', a_y', w'): n = |(a_x, a_y, w)|, n' = (a_x a_x' + a_y a_y' + w w') / n.
 inline ReconstructedDerivatives reconstruct_from_thrust_jet(const State& X, double ax,
-                                                            double ax_dot, double ay,
-                                                            double ay_dot, double w,
-                                                            double w_dot) noexcept {
+                                                            double ax_dot, double ay, double ay_dot,
+                                                            double w, double w_dot) noexcept {
   using namespace state_index;
   ReconstructedDerivatives d;
   if (!(w > 0.0)) {

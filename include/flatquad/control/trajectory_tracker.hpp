@@ -16,8 +16,8 @@
 #include "flatquad/control/flatness_controllers.hpp"
 #include "flatquad/core/state.hpp"
 #include "flatquad/flatness/flat_jet.hpp"
-#include "flatquad/trajectory/flat_trajectory.hpp"
 #include "flatquad/spline/bspline.hpp"
+#include "flatquad/trajectory/flat_trajectory.hpp"
 
 namespace flatquad {
 

@@ -9,7 +9,7 @@
 //   x''' = v3' tan(theta) + w theta' / cos^2(theta)                              (Q2)
 //   y''  = -w tan(phi) / cos(theta)                                              (Q3)
 //   y''' = -v3' tan(phi) / cos(theta)
-//          - w [ phi' / (cos^2(phi) cos(theta)) + tan(phi) sin(theta) theta' / cos^2(theta) ]   (Q4)
+//          - w [ phi' / (cos^2(phi) cos(theta)) + tan(phi) sin(theta) theta' / cos^2(theta) ] (Q4)
 //
 // The paper uses x'', x''', y'', y''' "of the state" without giving this map (ERRATA item 12).
 // Domain: w > 0 and |theta|, |phi| < 90 deg.
@@ -59,10 +59,11 @@ inline QuasiStaticDerivatives quasi_static_derivatives(const State& X, double v3
     return d;
   }
   const double tth = sth / cth, tph = std::tan(ph);
-  d.x2 = w * tth;                                                             // (Q1)
-  d.x3 = v3_dot * tth + w * thd / (cth * cth);                                // (Q2)
-  d.y2 = -w * tph / cth;                                                      // (Q3)
-  d.y3 = -v3_dot * tph / cth - w * (phd / (cph * cph * cth) + tph * sth * thd / (cth * cth));  // (Q4)
+  d.x2 = w * tth;                               // (Q1)
+  d.x3 = v3_dot * tth + w * thd / (cth * cth);  // (Q2)
+  d.y2 = -w * tph / cth;                        // (Q3)
+  d.y3 =
+      -v3_dot * tph / cth - w * (phd / (cph * cph * cth) + tph * sth * thd / (cth * cth));  // (Q4)
   return d;
 }
 

@@ -78,8 +78,8 @@ S roll_rate(const S& x2, const S& x3, const S& y2, const S& y3, const S& z2, con
 
 /// (F6) pitch acceleration theta'' [rad/s^2].
 template <class S>
-S pitch_acceleration(const S& x2, const S& x3, const S& x4, const S& z2, const S& z3,
-                     const S& z4, double g) {
+S pitch_acceleration(const S& x2, const S& x3, const S& x4, const S& z2, const S& z3, const S& z4,
+                     double g) {
   const S w = z2 + g;
   const S r2 = x2 * x2 + w * w;
   const S q = x3 * w - x2 * z3;
@@ -128,10 +128,14 @@ enum class FlatnessStatus {
 
 inline const char* to_string(FlatnessStatus s) {
   switch (s) {
-    case FlatnessStatus::kOk: return "ok";
-    case FlatnessStatus::kThrustNotUpward: return "thrust not upward (g + z'' <= 0)";
-    case FlatnessStatus::kAttitudeSingular: return "attitude at the 90 deg singularity";
-    case FlatnessStatus::kNonFinite: return "non-finite value";
+    case FlatnessStatus::kOk:
+      return "ok";
+    case FlatnessStatus::kThrustNotUpward:
+      return "thrust not upward (g + z'' <= 0)";
+    case FlatnessStatus::kAttitudeSingular:
+      return "attitude at the 90 deg singularity";
+    case FlatnessStatus::kNonFinite:
+      return "non-finite value";
   }
   return "unknown";
 }

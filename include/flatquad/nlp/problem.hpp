@@ -41,8 +41,7 @@ class Problem {
   virtual int num_variables() const = 0;
   virtual int num_constraints() const = 0;
   /// Writes x_l, x_u (size n) and g_l, g_u (size m).
-  virtual void bounds(double* x_lower, double* x_upper, double* g_lower,
-                      double* g_upper) const = 0;
+  virtual void bounds(double* x_lower, double* x_upper, double* g_lower, double* g_upper) const = 0;
   /// Writes the starting point (size n).
   virtual void initial_point(double* x) const = 0;
   virtual const Sparsity& jacobian_sparsity() const = 0;
@@ -69,30 +68,40 @@ class Problem {
 
 /// How a solve ended, in solver-neutral terms.
 enum class SolveStatus {
-  kSuccess = 0,         ///< converged to the requested tolerance
-  kAcceptable,          ///< converged to the solver's "acceptable" (looser) level
-  kLocallyInfeasible,   ///< the solver converged to a point of locally minimal infeasibility
-  kMaxIterations,       ///< iteration limit reached
-  kMaxTime,             ///< time limit reached
-  kRestorationFailed,   ///< Ipopt's feasibility restoration failed
-  kEvaluationError,     ///< the problem could not be evaluated (non-finite values, domain)
-  kNumericalError,      ///< numerical trouble inside the solver (too few degrees of freedom, ...)
-  kInvalidProblem,      ///< the problem definition was rejected (bounds, sizes, options)
-  kInternalError,       ///< anything else
+  kSuccess = 0,        ///< converged to the requested tolerance
+  kAcceptable,         ///< converged to the solver's "acceptable" (looser) level
+  kLocallyInfeasible,  ///< the solver converged to a point of locally minimal infeasibility
+  kMaxIterations,      ///< iteration limit reached
+  kMaxTime,            ///< time limit reached
+  kRestorationFailed,  ///< Ipopt's feasibility restoration failed
+  kEvaluationError,    ///< the problem could not be evaluated (non-finite values, domain)
+  kNumericalError,     ///< numerical trouble inside the solver (too few degrees of freedom, ...)
+  kInvalidProblem,     ///< the problem definition was rejected (bounds, sizes, options)
+  kInternalError,      ///< anything else
 };
 
 inline const char* to_string(SolveStatus s) {
   switch (s) {
-    case SolveStatus::kSuccess: return "success";
-    case SolveStatus::kAcceptable: return "acceptable";
-    case SolveStatus::kLocallyInfeasible: return "locally infeasible";
-    case SolveStatus::kMaxIterations: return "iteration limit reached";
-    case SolveStatus::kMaxTime: return "time limit reached";
-    case SolveStatus::kRestorationFailed: return "restoration failed";
-    case SolveStatus::kEvaluationError: return "evaluation error";
-    case SolveStatus::kNumericalError: return "numerical error";
-    case SolveStatus::kInvalidProblem: return "invalid problem";
-    case SolveStatus::kInternalError: return "internal error";
+    case SolveStatus::kSuccess:
+      return "success";
+    case SolveStatus::kAcceptable:
+      return "acceptable";
+    case SolveStatus::kLocallyInfeasible:
+      return "locally infeasible";
+    case SolveStatus::kMaxIterations:
+      return "iteration limit reached";
+    case SolveStatus::kMaxTime:
+      return "time limit reached";
+    case SolveStatus::kRestorationFailed:
+      return "restoration failed";
+    case SolveStatus::kEvaluationError:
+      return "evaluation error";
+    case SolveStatus::kNumericalError:
+      return "numerical error";
+    case SolveStatus::kInvalidProblem:
+      return "invalid problem";
+    case SolveStatus::kInternalError:
+      return "internal error";
   }
   return "unknown";
 }
@@ -107,8 +116,7 @@ inline constexpr std::array<const char*, 2> kSolverNames{"ipopt", "nlopt"};
 inline constexpr std::array<const char*, 5> kNloptAlgorithms{"slsqp", "auglag_lbfgs",
                                                              "auglag_slsqp", "mma", "ccsaq"};
 inline constexpr std::array<const char*, 2> kIpoptMuStrategies{"adaptive", "monotone"};
-inline constexpr std::array<const char*, 3> kIpoptMuOracles{"quality-function", "probing",
-                                                            "loqo"};
+inline constexpr std::array<const char*, 3> kIpoptMuOracles{"quality-function", "probing", "loqo"};
 /// Ipopt's linear solvers: "auto" and "dense" are flatquad's (solvers/ipopt_solver.hpp), the HSL
 /// ones and Pardiso work only where Ipopt can load them.
 inline constexpr std::array<const char*, 9> kIpoptLinearSolvers{
@@ -130,11 +138,11 @@ struct SolverOptions {
   double tolerance = 1e-8;             ///< convergence tolerance (Ipopt tol; NLopt ftol_rel/xtol)
   double constraint_tolerance = 1e-8;  ///< feasibility tolerance on g
   int max_iterations = 500;
-  double max_seconds = 60.0;           ///< wall-clock limit for one solve
-  int print_level = 0;                 ///< 0 silent; Ipopt print_level when > 0
-  std::string nlopt_algorithm = "slsqp";  ///< one of kNloptAlgorithms
-  bool derivative_test = false;        ///< run Ipopt's second-order derivative checker
-  std::string ipopt_mu_strategy = "adaptive";        ///< one of kIpoptMuStrategies
+  double max_seconds = 60.0;                   ///< wall-clock limit for one solve
+  int print_level = 0;                         ///< 0 silent; Ipopt print_level when > 0
+  std::string nlopt_algorithm = "slsqp";       ///< one of kNloptAlgorithms
+  bool derivative_test = false;                ///< run Ipopt's second-order derivative checker
+  std::string ipopt_mu_strategy = "adaptive";  ///< one of kIpoptMuStrategies
   std::string ipopt_mu_oracle = "quality-function";  ///< adaptive mu: one of kIpoptMuOracles
   /// One of kIpoptLinearSolvers: "auto" (dense for small KKT systems, else MUMPS), "dense"
   /// (solvers/detail/ipopt_dense_kkt.hpp), "mumps", an HSL solver when Ipopt can load one
@@ -155,7 +163,7 @@ struct SolveResult {
   double objective = 0.0;
   double max_constraint_violation = 0.0;  ///< at x, against the bounds of g and x
   int iterations = 0;
-  double seconds = 0.0;         ///< wall-clock time inside the solver
+  double seconds = 0.0;                ///< wall-clock time inside the solver
   std::string derivative_test_report;  ///< Ipopt derivative checker output when requested
 };
 
@@ -163,7 +171,7 @@ struct SolveResult {
 /// vectors mean "not available"; x must have the problem's size.
 struct WarmStart {
   Eigen::VectorXd x;
-  Eigen::VectorXd constraint_multipliers;  ///< lambda, size m
+  Eigen::VectorXd constraint_multipliers;   ///< lambda, size m
   Eigen::VectorXd lower_bound_multipliers;  ///< z_L, size n
   Eigen::VectorXd upper_bound_multipliers;  ///< z_U, size n
 };

@@ -21,8 +21,8 @@
 #include <Eigen/Dense>
 
 #include "flatquad/core/error.hpp"
-#include "flatquad/planning/constraint_set.hpp"
 #include "flatquad/geometry/superellipsoid.hpp"
+#include "flatquad/planning/constraint_set.hpp"
 #include "flatquad/planning/planning_problem.hpp"
 #include "flatquad/spline/bspline.hpp"
 #include "flatquad/spline/knot_vector.hpp"

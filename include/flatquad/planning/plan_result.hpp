@@ -41,7 +41,7 @@ struct VerificationReport {
   bool passed = false;
   int grid_points = 0;
   double tolerance = 0.0;
-  ConstraintViolation worst;                  ///< the worst over all constraints
+  ConstraintViolation worst;                        ///< the worst over all constraints
   std::vector<ConstraintViolation> per_constraint;  ///< the worst per constraint (obstacle, bound)
   /// Smallest Euclidean distance from the path to any nominal obstacle surface (no margin) [m].
   double min_obstacle_clearance = std::numeric_limits<double>::infinity();
@@ -50,20 +50,25 @@ struct VerificationReport {
 };
 
 enum class PlanStatus {
-  kVerified = 0,          ///< solver converged and the dense grid holds every constraint
-  kUnverified,            ///< converged, dense grid violated, on_violation = warn: written, flagged
-  kVerificationFailed,    ///< converged, dense grid violated, on_violation = fail
-  kSolverFailed,          ///< the NLP solver did not converge (no valid trajectory)
-  kInvalidProblem,        ///< the problem could not be built (bad dimensions, infeasible by construction)
+  kVerified = 0,        ///< solver converged and the dense grid holds every constraint
+  kUnverified,          ///< converged, dense grid violated, on_violation = warn: written, flagged
+  kVerificationFailed,  ///< converged, dense grid violated, on_violation = fail
+  kSolverFailed,        ///< the NLP solver did not converge (no valid trajectory)
+  kInvalidProblem,  ///< the problem could not be built (bad dimensions, infeasible by construction)
 };
 
 inline const char* to_string(PlanStatus s) {
   switch (s) {
-    case PlanStatus::kVerified: return "verified";
-    case PlanStatus::kUnverified: return "unverified";
-    case PlanStatus::kVerificationFailed: return "verification failed";
-    case PlanStatus::kSolverFailed: return "solver failed";
-    case PlanStatus::kInvalidProblem: return "invalid problem";
+    case PlanStatus::kVerified:
+      return "verified";
+    case PlanStatus::kUnverified:
+      return "unverified";
+    case PlanStatus::kVerificationFailed:
+      return "verification failed";
+    case PlanStatus::kSolverFailed:
+      return "solver failed";
+    case PlanStatus::kInvalidProblem:
+      return "invalid problem";
   }
   return "unknown";
 }
@@ -78,15 +83,15 @@ struct PlanRowSite {
 
 struct PlanResult {
   PlanStatus status = PlanStatus::kInvalidProblem;
-  std::string message;        ///< one line a user can act on
+  std::string message;                            ///< one line a user can act on
   PlanningMethod method = PlanningMethod::kFlat;  ///< to_string(): "flat" | "full_collocation"
-  nlp::SolveResult solve;     ///< the last NLP solve (status, solver words, iterations, ...)
-  int solves = 0;             ///< 1 + refinement re-solves (+ multi-starts)
+  nlp::SolveResult solve;  ///< the last NLP solve (status, solver words, iterations, ...)
+  int solves = 0;          ///< 1 + refinement re-solves (+ multi-starts)
   int total_iterations = 0;
   double setup_seconds = 0.0;  ///< building problems and structures
   double solve_seconds = 0.0;  ///< inside the solver, all solves
   double objective = 0.0;
-  double horizon = 0.0;       ///< tf - t0 [s]
+  double horizon = 0.0;  ///< tf - t0 [s]
   int num_variables = 0;
   int num_constraints = 0;
   std::vector<double> collocation_times;  ///< final collocation points [s]

@@ -39,8 +39,8 @@ inline void validate_planning_problem(const PlanningProblem& p) {
   };
   auto require_in = [&in](const limits::IntegerRange& r, long long value, const std::string& what,
                           const std::string& why = "") {
-    require(r.contains(value), what + ": expected an integer in " + in(r) + why + ", got " +
-                                   std::to_string(value));
+    require(r.contains(value),
+            what + ": expected an integer in " + in(r) + why + ", got " + std::to_string(value));
   };
   p.vehicle.validate();
   require(std::isfinite(p.t0), "t0: expected a finite start time");
@@ -48,10 +48,10 @@ inline void validate_planning_problem(const PlanningProblem& p) {
   require_in({limits::kMinSplineSmoothness, p.spline.order - 1}, p.spline.smoothness,
              "spline smoothness", " (attitude and body rates continuous)");
   require_in(limits::kSplineIntervals, p.spline.intervals, "spline intervals");
-  require_in(limits::kControlPoints,
-             KnotVector::control_point_count(p.spline.intervals, p.spline.order,
-                                             p.spline.smoothness),
-             "spline control points per axis N (r - s) + s");
+  require_in(
+      limits::kControlPoints,
+      KnotVector::control_point_count(p.spline.intervals, p.spline.order, p.spline.smoothness),
+      "spline control points per axis N (r - s) + s");
   require_in({limits::min_collocation_points(p.spline.intervals), limits::kMaxCollocationPoints},
              p.collocation.points, "collocation points");
   require_in(limits::kPointsPerInterval, p.verify.points_per_interval,
@@ -59,9 +59,9 @@ inline void validate_planning_problem(const PlanningProblem& p) {
   require_in(limits::kMaxRefinements, p.verify.max_refinements, "verify max_refinements");
   require(std::isfinite(p.verify.tolerance) && p.verify.tolerance >= 0.0,
           "verify tolerance: expected a finite number >= 0");
-  require(p.horizon.duration > 0.0 && p.horizon.duration <= limits::kMaxHorizon,
-          "horizon: expected a positive duration <= 1e5 s, got " +
-              std::to_string(p.horizon.duration));
+  require(
+      p.horizon.duration > 0.0 && p.horizon.duration <= limits::kMaxHorizon,
+      "horizon: expected a positive duration <= 1e5 s, got " + std::to_string(p.horizon.duration));
   if (p.horizon.free) {
     require(p.horizon.min > 0.0 && p.horizon.min <= p.horizon.duration &&
                 p.horizon.duration <= p.horizon.max && p.horizon.max <= limits::kMaxHorizon,
@@ -103,10 +103,10 @@ inline void validate_planning_problem(const PlanningProblem& p) {
                 ": expected a finite centre, positive semi-axes and exponents in [2, 100]");
     const ConstraintSurface s = constraint_surface(ob, p.safety_margin);
     for (const BoundaryState* b : {&p.start, &p.goal}) {
-      require(level_set<PowerMethod::kStdPow>(s, b->position[0], b->position[1],
-                                              b->position[2]) > 0.0,
-              std::string(b == &p.start ? "start" : "goal") + " position: inside obstacle " +
-                  (ob.name.empty() ? std::to_string(i + 1) : ob.name) + " (margin included)");
+      require(
+          level_set<PowerMethod::kStdPow>(s, b->position[0], b->position[1], b->position[2]) > 0.0,
+          std::string(b == &p.start ? "start" : "goal") + " position: inside obstacle " +
+              (ob.name.empty() ? std::to_string(i + 1) : ob.name) + " (margin included)");
     }
   }
   require(std::isfinite(p.safety_margin.value) && p.safety_margin.value >= 0.0,
@@ -122,7 +122,8 @@ FLATQUAD_HEAVY_INLINE PlanResult plan(const PlanningProblem& problem,
                                       const PlannerOptions& options = {});
 
 #if FLATQUAD_DEFINE_HEAVY
-FLATQUAD_HEAVY_INLINE PlanResult plan(const PlanningProblem& problem, const PlannerOptions& options) {
+FLATQUAD_HEAVY_INLINE PlanResult plan(const PlanningProblem& problem,
+                                      const PlannerOptions& options) {
   try {
     validate_planning_problem(problem);
     validate_planner_options(options);

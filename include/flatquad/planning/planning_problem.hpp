@@ -11,8 +11,8 @@
 #include <Eigen/Core>
 
 #include "flatquad/core/vehicle.hpp"
-#include "flatquad/nlp/problem.hpp"
 #include "flatquad/geometry/superellipsoid.hpp"
+#include "flatquad/nlp/problem.hpp"
 #include "flatquad/spline/collocation.hpp"
 
 namespace flatquad {
@@ -30,10 +30,10 @@ struct Interval {
 struct BoundaryState {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< [m]
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  ///< [m/s]
-  double pitch = 0.0;       ///< theta [rad]
-  double roll = 0.0;        ///< phi [rad]
-  double pitch_rate = 0.0;  ///< theta' [rad/s]
-  double roll_rate = 0.0;   ///< phi' [rad/s]
+  double pitch = 0.0;                                  ///< theta [rad]
+  double roll = 0.0;                                   ///< phi [rad]
+  double pitch_rate = 0.0;                             ///< theta' [rad/s]
+  double roll_rate = 0.0;                              ///< phi' [rad/s]
 };
 
 enum class CostKind {
@@ -82,13 +82,13 @@ struct BoundsSpec {
   Eigen::Vector3d position_min = Eigen::Vector3d::Constant(-kUnbounded);  ///< (14)-(16) [m]
   Eigen::Vector3d position_max = Eigen::Vector3d::Constant(kUnbounded);
   PositionBoundMode position_mode = PositionBoundMode::kControlPoints;
-  Interval pitch;         ///< theta (17) [rad]
-  Interval roll;          ///< phi (18) [rad]
-  Interval thrust;        ///< u1 [N]
-  Interval pitch_torque;  ///< u2 [N m]
-  Interval roll_torque;   ///< u3 [N m]
-  Interval pitch_rate;    ///< theta' [rad/s]
-  Interval roll_rate;     ///< phi' [rad/s]
+  Interval pitch;                 ///< theta (17) [rad]
+  Interval roll;                  ///< phi (18) [rad]
+  Interval thrust;                ///< u1 [N]
+  Interval pitch_torque;          ///< u2 [N m]
+  Interval roll_torque;           ///< u3 [N m]
+  Interval pitch_rate;            ///< theta' [rad/s]
+  Interval roll_rate;             ///< phi' [rad/s]
   double max_speed = kUnbounded;  ///< |(x', y', z')| [m/s]
   /// g + z'' >= this [m/s^2]: the thrust points up. The attitude bounds cannot express this
   /// (atan2 never reaches +-90 deg), so it is always imposed.
@@ -96,8 +96,8 @@ struct BoundsSpec {
 };
 
 enum class PlanningMethod {
-  kFlat,              ///< B-spline flat outputs + collocation (the paper's method)
-  kFullCollocation,   ///< 10 states + 3 inputs per node, Chebyshev pseudospectral defects
+  kFlat,             ///< B-spline flat outputs + collocation (the paper's method)
+  kFullCollocation,  ///< 10 states + 3 inputs per node, Chebyshev pseudospectral defects
 };
 
 /// "flat" | "full_collocation", as scenario files and plan summaries spell them.

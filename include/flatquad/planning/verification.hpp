@@ -27,9 +27,9 @@
 #include "flatquad/geometry/superellipsoid.hpp"
 #include "flatquad/planning/clearance.hpp"
 #include "flatquad/planning/constraint_set.hpp"
+#include "flatquad/planning/detail/point_functions.hpp"
 #include "flatquad/planning/plan_result.hpp"
 #include "flatquad/planning/planning_problem.hpp"
-#include "flatquad/planning/detail/point_functions.hpp"
 #include "flatquad/trajectory/flat_trajectory.hpp"
 #include "flatquad/trajectory/piecewise_polynomial_jet.hpp"
 

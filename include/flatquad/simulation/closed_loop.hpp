@@ -264,9 +264,9 @@ class ObserverLoop {
   ControlOutput continuous(double t, const State& measured, const double* z,
                            double* z_dot) const noexcept {
     const Eigen::Map<const ObserverState> zhat(z);
-    const ControlOutput o =
-        t < hold_until_ ? observer_tracker_.observer_controller().law(held_, measured, zhat)
-                        : observer_tracker_.law(t, measured, zhat);
+    const ControlOutput o = t < hold_until_
+                                ? observer_tracker_.observer_controller().law(held_, measured, zhat)
+                                : observer_tracker_.law(t, measured, zhat);
     if (z_dot && o.status == ControlStatus::kOk) {
       Eigen::Map<ObserverState> rate(z_dot);
       rate = observer_tracker_.observer().rate(zhat, measured, o.u,

@@ -15,12 +15,12 @@
 #include <memory>
 #include <string>
 
-#include <Eigen/Core>
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
+#include <Eigen/Core>
 
 #include "flatquad/core/error.hpp"
 
@@ -46,13 +46,20 @@ enum class IntegratorStatus {
 
 inline const char* to_string(IntegratorStatus s) {
   switch (s) {
-    case IntegratorStatus::kOk: return "ok";
-    case IntegratorStatus::kTooMuchWork: return "too much work (step limit reached)";
-    case IntegratorStatus::kTooMuchAccuracy: return "too much accuracy requested";
-    case IntegratorStatus::kErrorTestFailure: return "repeated error test failures";
-    case IntegratorStatus::kConvergenceFailure: return "nonlinear convergence failure";
-    case IntegratorStatus::kRhsFailure: return "right-hand side failure";
-    case IntegratorStatus::kOther: return "integrator failure";
+    case IntegratorStatus::kOk:
+      return "ok";
+    case IntegratorStatus::kTooMuchWork:
+      return "too much work (step limit reached)";
+    case IntegratorStatus::kTooMuchAccuracy:
+      return "too much accuracy requested";
+    case IntegratorStatus::kErrorTestFailure:
+      return "repeated error test failures";
+    case IntegratorStatus::kConvergenceFailure:
+      return "nonlinear convergence failure";
+    case IntegratorStatus::kRhsFailure:
+      return "right-hand side failure";
+    case IntegratorStatus::kOther:
+      return "integrator failure";
   }
   return "unknown";
 }
@@ -149,15 +156,21 @@ class CvodeIntegrator {
     if (flag >= 0) return IntegratorStatus::kOk;
     if (!rhs_error_.empty()) message_ = rhs_error_;
     switch (flag) {
-      case CV_TOO_MUCH_WORK: return IntegratorStatus::kTooMuchWork;
-      case CV_TOO_MUCH_ACC: return IntegratorStatus::kTooMuchAccuracy;
-      case CV_ERR_FAILURE: return IntegratorStatus::kErrorTestFailure;
-      case CV_CONV_FAILURE: return IntegratorStatus::kConvergenceFailure;
+      case CV_TOO_MUCH_WORK:
+        return IntegratorStatus::kTooMuchWork;
+      case CV_TOO_MUCH_ACC:
+        return IntegratorStatus::kTooMuchAccuracy;
+      case CV_ERR_FAILURE:
+        return IntegratorStatus::kErrorTestFailure;
+      case CV_CONV_FAILURE:
+        return IntegratorStatus::kConvergenceFailure;
       case CV_RHSFUNC_FAIL:
       case CV_FIRST_RHSFUNC_ERR:
       case CV_REPTD_RHSFUNC_ERR:
-      case CV_UNREC_RHSFUNC_ERR: return IntegratorStatus::kRhsFailure;
-      default: return IntegratorStatus::kOther;
+      case CV_UNREC_RHSFUNC_ERR:
+        return IntegratorStatus::kRhsFailure;
+      default:
+        return IntegratorStatus::kOther;
     }
   }
 
@@ -190,8 +203,8 @@ class CvodeIntegrator {
   static int rhs_trampoline(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
     auto* self = static_cast<CvodeIntegrator*>(user_data);
     try {
-      const int flag = self->rhs_call_(self->rhs_context_, t, N_VGetArrayPointer(y),
-                                       N_VGetArrayPointer(ydot));
+      const int flag =
+          self->rhs_call_(self->rhs_context_, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
       if (flag < 0 && self->rhs_error_.empty()) self->rhs_error_ = "right-hand side stopped";
       return flag;
     } catch (const std::exception& e) {

@@ -83,7 +83,8 @@ class DisturbanceExpression {
   /// The same with named constants the expression may use (names checked by
   /// constant_name_problem(); a bad or repeated name throws Error).
   DisturbanceExpression(std::string expression, std::string name, ExpressionConstants constants)
-      : expression_(std::move(expression)), name_(std::move(name)),
+      : expression_(std::move(expression)),
+        name_(std::move(name)),
         constants_(std::move(constants)) {
     parse();
   }
@@ -130,9 +131,9 @@ class DisturbanceExpression {
       for (std::size_t j = 0; j < i; ++j) {
         require(constants_[j].name != c, name_ + ": constant \"" + c + "\" defined twice");
       }
-      require(std::isfinite(constants_[i].value),
-              name_ + ": constant \"" + c + "\" must be finite, got " +
-                  std::to_string(constants_[i].value));
+      require(std::isfinite(constants_[i].value), name_ + ": constant \"" + c +
+                                                      "\" must be finite, got " +
+                                                      std::to_string(constants_[i].value));
     }
     // "t, pi and e", or "t, pi, e and A, w" with constants.
     std::string defined = "t, pi and e";

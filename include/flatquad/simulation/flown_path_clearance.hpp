@@ -72,8 +72,7 @@ inline Eigen::Vector3d flown_position(const std::vector<TrackingSample>& samples
   const State& a = samples[i].state;
   const State& b = samples[i + 1].state;
   return hermite_position(samples[i].t, {a[kX], a[kY], a[kZ]}, {a[kVx], a[kVy], a[kVz]},
-                          samples[i + 1].t, {b[kX], b[kY], b[kZ]}, {b[kVx], b[kVy], b[kVz]},
-                          t);
+                          samples[i + 1].t, {b[kX], b[kY], b[kZ]}, {b[kVx], b[kVy], b[kVz]}, t);
 }
 
 /// Golden-section minimum of f on the Hermite path over [t_lo, t_hi] (the samples lo..hi, which

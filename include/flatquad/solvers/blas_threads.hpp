@@ -29,10 +29,14 @@ enum class BlasThreadControl {
 
 inline const char* to_string(BlasThreadControl c) {
   switch (c) {
-    case BlasThreadControl::kNone: return "none";
-    case BlasThreadControl::kOpenBlas: return "openblas";
-    case BlasThreadControl::kBlis: return "blis";
-    case BlasThreadControl::kMkl: return "mkl";
+    case BlasThreadControl::kNone:
+      return "none";
+    case BlasThreadControl::kOpenBlas:
+      return "openblas";
+    case BlasThreadControl::kBlis:
+      return "blis";
+    case BlasThreadControl::kMkl:
+      return "mkl";
   }
   return "unknown";
 }

@@ -13,9 +13,9 @@
 //   print_level (0 = silent), sb = yes        no banner, no console journal unless print_level > 0
 //   mu_strategy, mu_oracle                    SolverOptions::ipopt_mu_strategy / _mu_oracle
 //   linear_solver                             SolverOptions::ipopt_linear_solver: "auto" resolves
-//                                             to "dense" (solvers/detail/ipopt_dense_kkt.hpp, installed
-//                                             in Ipopt's MA27 slot) for small KKT systems, else
-//                                             "mumps"
+//                                             to "dense" (solvers/detail/ipopt_dense_kkt.hpp,
+//                                             installed in Ipopt's MA27 slot) for small KKT
+//                                             systems, else "mumps"
 //   hessian_approximation = exact             the problem's exact Hessian
 //   jac_c_constant / jac_d_constant           from
 //   Problem::equality/inequality_constraints_are_linear warm_start_init_point = yes,
@@ -306,8 +306,8 @@ class IpoptAdapter : public Ipopt::TNLP {
     for (Index k = 0; k < size; ++k) {
       if (!std::isfinite(v[k])) {
         if (exception_message_.empty()) {
-          exception_message_ = std::string("non-finite value in the ") + what + " (entry " +
-                               std::to_string(k) + ")";
+          exception_message_ =
+              std::string("non-finite value in the ") + what + " (entry " + std::to_string(k) + ")";
         }
         return false;
       }
@@ -350,16 +350,18 @@ class IpoptAdapter : public Ipopt::TNLP {
 namespace detail {
 
 /// Upper bound on the order of the dense part S of the KKT matrix that the dense solver
-/// factors (solvers/detail/ipopt_dense_kkt.hpp): free variables plus equality rows (every inequality
-/// row is eliminated with its slack).
+/// factors (solvers/detail/ipopt_dense_kkt.hpp): free variables plus equality rows (every
+/// inequality row is eliminated with its slack).
 inline int dense_kkt_order(const nlp::Problem& problem) {
   const int n = problem.num_variables(), m = problem.num_constraints();
   std::vector<double> xl(static_cast<std::size_t>(n)), xu(static_cast<std::size_t>(n));
   std::vector<double> gl(static_cast<std::size_t>(m)), gu(static_cast<std::size_t>(m));
   problem.bounds(xl.data(), xu.data(), gl.data(), gu.data());
   int order = 0;
-  for (int j = 0; j < n; ++j) order += xl[static_cast<std::size_t>(j)] == xu[static_cast<std::size_t>(j)] ? 0 : 1;
-  for (int i = 0; i < m; ++i) order += gl[static_cast<std::size_t>(i)] == gu[static_cast<std::size_t>(i)] ? 1 : 0;
+  for (int j = 0; j < n; ++j)
+    order += xl[static_cast<std::size_t>(j)] == xu[static_cast<std::size_t>(j)] ? 0 : 1;
+  for (int i = 0; i < m; ++i)
+    order += gl[static_cast<std::size_t>(i)] == gu[static_cast<std::size_t>(i)] ? 1 : 0;
   return order;
 }
 
@@ -435,13 +437,15 @@ inline nlp::SolveResult solve_with_ipopt(nlp::Problem& problem, const nlp::Solve
         result.status = nlp::SolveStatus::kInvalidProblem;
         result.message = "Ipopt: linear solver \"dense\": " + std::to_string(order) +
                          " free variables and equality rows, more than the dense solver's limit"
-                         " of " + std::to_string(kMaxDenseKktOrder) + " (use \"mumps\" or \"auto\")";
+                         " of " +
+                         std::to_string(kMaxDenseKktOrder) + " (use \"mumps\" or \"auto\")";
         return result;
       }
       if (!install_dense_kkt_solver()) {
         result.status = nlp::SolveStatus::kInvalidProblem;
-        result.message = "Ipopt: linear solver \"dense\" is not available with this Ipopt (no "
-                         "linear-solver loader, HSLLoader.h); use \"mumps\" or \"auto\"";
+        result.message =
+            "Ipopt: linear solver \"dense\" is not available with this Ipopt (no "
+            "linear-solver loader, HSLLoader.h); use \"mumps\" or \"auto\"";
         return result;
       }
       set_string("linear_solver", "ma27");  // the slot the dense solver occupies

@@ -104,9 +104,9 @@ inline nlp::SolveResult solve_with_nlopt(nlp::Problem& problem, const nlp::Solve
     algorithm = NLOPT_LD_CCSAQ;
     allow_equalities = false;
   } else {
-    return finish(nlp::SolveStatus::kInvalidProblem,
-                  "unknown NLopt algorithm '" + name +
-                      "': expected " + nlp::list_in_words(nlp::kNloptAlgorithms));
+    return finish(nlp::SolveStatus::kInvalidProblem, "unknown NLopt algorithm '" + name +
+                                                         "': expected " +
+                                                         nlp::list_in_words(nlp::kNloptAlgorithms));
   }
   if (!(options.tolerance > 0.0) || !(options.constraint_tolerance > 0.0) ||
       options.max_iterations < 1 || !(options.max_seconds > 0.0)) {

@@ -1,6 +1,7 @@
 // B-spline basis functions, their derivatives, and one flat output as a B-spline (paper eq. (33)).
 //
-//   F(t) = sum_k B_{k,r}(tau(t)) alpha_k,    tau = (2 t - (tf + t0)) / (tf - t0)   (eqs. (33), (34))
+//   F(t) = sum_k B_{k,r}(tau(t)) alpha_k,    tau = (2 t - (tf + t0)) / (tf - t0)   (eqs. (33),
+//   (34))
 //
 // Basis derivatives come from the Cox-de Boor recurrence in the form of Piegl and Tiller's
 // algorithm A2.3 ("The NURBS Book", 2nd ed.), with respect to tau. Physical-time derivatives
@@ -63,7 +64,9 @@ int basis_derivatives(const KnotVector& kv, double tau, int max_derivative, doub
 
   const int n = max_derivative < p ? max_derivative : p;
   std::array<double, 2 * kCap> a{};
-  const auto A = [&a](int s, int j) -> double& { return a[static_cast<std::size_t>(s * kCap + j)]; };
+  const auto A = [&a](int s, int j) -> double& {
+    return a[static_cast<std::size_t>(s * kCap + j)];
+  };
   for (int r = 0; r <= p; ++r) {
     int s1 = 0, s2 = 1;
     A(0, 0) = 1.0;

@@ -60,8 +60,9 @@ inline Eigen::VectorXd collocation_points(int n, NodeDistribution distribution) 
 /// Row j * (max_derivative + 1) + k holds d^k B_i / dtau^k (tau_j) for every control point i, so
 /// B_c * alpha stacks [F(tau_0), F'(tau_0), ..., F^(max)(tau_0), F(tau_1), ...] as in eq. (37).
 /// Each row has at most r nonzeros (local support), hence the sparse type.
-inline Eigen::SparseMatrix<double, Eigen::RowMajor> collocation_matrix(
-    const KnotVector& knots, const Eigen::VectorXd& tau, int max_derivative) {
+inline Eigen::SparseMatrix<double, Eigen::RowMajor> collocation_matrix(const KnotVector& knots,
+                                                                       const Eigen::VectorXd& tau,
+                                                                       int max_derivative) {
   require(max_derivative >= 0, "collocation matrix: expected max_derivative >= 0");
   const int r = knots.order();
   const int rows_per_point = max_derivative + 1;

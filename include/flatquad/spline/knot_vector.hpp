@@ -32,11 +32,11 @@ class KnotVector {
   /// C^(s-1) continuity at interior breakpoints. Requires N >= 1, 2 <= r <= kMaxSplineOrder and
   /// 0 <= s < r.
   static KnotVector clamped_uniform(int intervals, int order, int smoothness) {
-    require(intervals >= 1, "spline intervals: expected an integer >= 1, got " +
-                                std::to_string(intervals));
-    require(order >= 2 && order <= kMaxSplineOrder,
-            "spline order: expected an integer in [2, " + std::to_string(kMaxSplineOrder) +
-                "], got " + std::to_string(order));
+    require(intervals >= 1,
+            "spline intervals: expected an integer >= 1, got " + std::to_string(intervals));
+    require(order >= 2 && order <= kMaxSplineOrder, "spline order: expected an integer in [2, " +
+                                                        std::to_string(kMaxSplineOrder) +
+                                                        "], got " + std::to_string(order));
     require(smoothness >= 0 && smoothness < order,
             "spline smoothness: expected an integer in [0, order - 1] = [0, " +
                 std::to_string(order - 1) + "], got " + std::to_string(smoothness));

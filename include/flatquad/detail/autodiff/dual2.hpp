@@ -25,8 +25,8 @@ struct Dual2 {
   static constexpr int kSize = N;
   static constexpr int kHessianSize = N * (N + 1) / 2;
 
-  double v = 0.0;                       ///< value
-  std::array<double, N> g{};            ///< gradient
+  double v = 0.0;                        ///< value
+  std::array<double, N> g{};             ///< gradient
   std::array<double, kHessianSize> h{};  ///< Hessian, lower triangle, row-major
 
   Dual2() = default;

@@ -14,9 +14,9 @@
 #include <initializer_list>
 #include <utility>
 
+#include "flatquad/core/vehicle.hpp"
 #include "flatquad/detail/autodiff/dual1.hpp"
 #include "flatquad/detail/autodiff/dual2.hpp"
-#include "flatquad/core/vehicle.hpp"
 #include "flatquad/flatness/flatness_map.hpp"
 #include "flatquad/geometry/superellipsoid.hpp"
 

@@ -104,15 +104,15 @@ inline constexpr int kNotFinite = -98;  ///< a matrix value is NaN or infinite
 
 /// IW: a header, then arrays at fixed offsets (n = order of K, P = number of pairs <= n/2).
 enum Slot : int {
-  kMagicSlot = 0,   ///< kMagic once a factorization succeeded
-  kOrderSlot,       ///< n
-  kValuesSlot,      ///< NZ (the values' length, start of the pair data in A)
-  kDenseSlot,       ///< order r of S
-  kPairsSlot,       ///< P
-  kUCountSlot,      ///< entries of U
+  kMagicSlot = 0,  ///< kMagic once a factorization succeeded
+  kOrderSlot,      ///< n
+  kValuesSlot,     ///< NZ (the values' length, start of the pair data in A)
+  kDenseSlot,      ///< order r of S
+  kPairsSlot,      ///< P
+  kUCountSlot,     ///< entries of U
   kHeader
 };
-inline constexpr int kMagic = 0x464b4b54;  // "FKKT"
+inline constexpr int kMagic = 0x464b4b54;                  // "FKKT"
 inline int iw_ipiv(int /*n*/) { return kHeader; }          // r pivot indices of S
 inline int iw_pos(int n) { return kHeader + n; }           // n: position in S, or -1
 inline int iw_pairs(int n) { return kHeader + 2 * n; }     // 2P nodes: s0 d0 s1 d1 ...
@@ -156,9 +156,9 @@ inline void ma27id(int* icntl, double* cntl) {
 
 /// MA27AD: pairs nodes on the structure (IKEEP) and returns the workspace sizes in INFO(5), (6).
 /// IW (Ipopt gives 2 (2 NZ + 3 N + 1) integers) and IW1 (2 N) serve as scratch.
-inline void ma27ad(int* N, int* NZ, const int* irn, const int* icn, int* iw, int* liw,
-                   int* ikeep, int* iw1, int* nsteps, int* /*iflag*/, int* /*icntl*/,
-                   double* /*cntl*/, int* info, double* ops) {
+inline void ma27ad(int* N, int* NZ, const int* irn, const int* icn, int* iw, int* liw, int* ikeep,
+                   int* iw1, int* nsteps, int* /*iflag*/, int* /*icntl*/, double* /*cntl*/,
+                   int* info, double* ops) {
   for (int i = 0; i < 20; ++i) info[i] = 0;
   const int n = *N, nz = *NZ;
   *nsteps = 1;  // Ipopt sizes a scratch array with it; must be positive
@@ -291,8 +291,8 @@ inline void block_inertia(int r, const double* a, const int* ipiv, int& negative
 
 /// MA27BD: eliminates the pairs, factors S; INFO(15) = number of negative eigenvalues of K.
 inline void ma27bd(int* N, int* NZ, const int* irn, const int* icn, double* A, int* LA, int* IW,
-                   int* LIW, int* ikeep, int* /*nsteps*/, int* maxfrt, int* /*iw1*/,
-                   int* /*icntl*/, double* /*cntl*/, int* info) {
+                   int* LIW, int* ikeep, int* /*nsteps*/, int* maxfrt, int* /*iw1*/, int* /*icntl*/,
+                   double* /*cntl*/, int* info) {
   for (int i = 0; i < 20; ++i) info[i] = 0;
   const int n = *N, nz = *NZ;
   if (n < 1 || nz < 0) {
@@ -352,7 +352,7 @@ inline void ma27bd(int* N, int* NZ, const int* irn, const int* icn, double* A, i
       b[0] = 1.0 / a, b[1] = 0.0, b[2] = 0.0;
       pos[pair_nodes[2 * p + 1]] = r++;
     } else if (det != 0.0 && std::abs(det) >= kPairTolerance * (std::abs(a) + std::abs(c)) *
-                                                   (std::abs(c) + std::abs(d))) {
+                                                  (std::abs(c) + std::abs(d))) {
       b[0] = d / det, b[1] = -c / det, b[2] = a / det;
     } else {  // nearly singular block: its two nodes join S
       pos[pair_nodes[2 * p]] = r++;
@@ -368,7 +368,7 @@ inline void ma27bd(int* N, int* NZ, const int* irn, const int* icn, double* A, i
   if (*LA < need) {
     info[0] = -4;  // Ipopt enlarges A to INFO(2) and calls again (values are given again)
     info[1] = need > std::numeric_limits<int>::max() ? std::numeric_limits<int>::max()
-                                                      : static_cast<int>(need);
+                                                     : static_cast<int>(need);
     return;
   }
   // 3. U (entries from eliminated nodes to S) in compressed form by eliminated node slot
@@ -422,7 +422,8 @@ inline void ma27bd(int* N, int* NZ, const int* irn, const int* icn, double* A, i
           const double c = b[qa + qb] * ua;  // Binv(qa, qb): 0 -> b[0], 1 -> b[1], 2 -> b[2]
           for (int kb = uptr[2 * p + qb]; kb < uptr[2 * p + qb + 1]; ++kb) {
             const int rb = uidx[kb];
-            if (ra >= rb) S[static_cast<std::size_t>(ra) + static_cast<std::size_t>(rb) * ld] -= c * uval[kb];
+            if (ra >= rb)
+              S[static_cast<std::size_t>(ra) + static_cast<std::size_t>(rb) * ld] -= c * uval[kb];
           }
         }
       }
