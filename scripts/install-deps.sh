@@ -13,6 +13,7 @@ packages=(
   libgtest-dev libbenchmark-dev        # tests and benchmarks
   python3 python3-matplotlib           # figures
   clang libclang-rt-14-dev             # libFuzzer targets
+  clang-format                         # the format check (scripts/check_format.sh)
 )
 
 missing=()

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The whole test suite from a fresh clone: installs what is missing, builds (warnings as errors),
-# runs every test, then rebuilds under AddressSanitizer + UndefinedBehaviorSanitizer and runs the
-# fast tests again, then fuzzes the input parsers for a bounded time.
+# The whole test suite from a fresh clone: installs what is missing, checks the C++ sources'
+# format, builds (warnings as errors), runs every test, then rebuilds under AddressSanitizer +
+# UndefinedBehaviorSanitizer and runs the fast tests again, then fuzzes the input parsers for a
+# bounded time.
 #
 #   scripts/test.sh              everything (what CI runs)
 #   FLATQUAD_SKIP_ASAN=1 ...     skip the sanitizer pass
@@ -11,6 +12,7 @@ cd "$(dirname "$0")/.."
 jobs=$(nproc 2>/dev/null || echo 2)
 
 scripts/install-deps.sh
+scripts/check_format.sh  # every tracked C++ source as .clang-format writes it
 
 cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DFLATQUAD_WERROR=ON \
   -DFLATQUAD_BUILD_BENCH=ON
