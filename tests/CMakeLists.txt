@@ -15,8 +15,8 @@ function(flatquad_add_test name)
 endfunction()
 
 # One folder per area, each with its own CMakeLists.txt calling flatquad_add_test().
-foreach(area autodiff spline flatness trajectory geometry solvers planning control cli hardening
-        figures campaign repository)
+foreach(area autodiff spline flatness trajectory geometry solvers planning control simulation cli
+        hardening figures campaign repository)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

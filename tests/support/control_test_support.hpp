@@ -1,4 +1,4 @@
-// References and helpers shared by the control tests.
+// References and helpers shared by the control and simulation tests.
 #pragma once
 
 #include <array>
