@@ -12,6 +12,7 @@ find_package(CLI11 CONFIG REQUIRED)
 add_library(flatquad_cli_io STATIC
   atomic_file.cpp
   number_format.cpp
+  obstacle_path.cpp
   plan_io.cpp
   scenario_loader.cpp
   track_report.cpp

@@ -14,6 +14,7 @@
 #include "flatquad/nlp/problem.hpp"
 #include "flatquad/planning/limits.hpp"
 #include "flatquad/simulation/disturbance_expression.hpp"
+#include "obstacle_path.hpp"
 #include "scenario.hpp"
 #include "yaml_view.hpp"
 
@@ -241,8 +242,49 @@ BoundsSpec load_bounds(const YamlValue& v, BoundsSources* sources) {
   return b;
 }
 
-Superellipsoid load_obstacle(const YamlValue& v, std::size_t index) {
-  const YamlMap m = v.map({"name", "center", "semi_axes", "exponents"});
+// `motion`: {velocity: [vx, vy, vz]} from `center` at t0, or {path: {x, y, z}} expressions of t
+// (the centre's displacement from `center`), exactly one of the two.
+ObstacleMotion load_motion(const YamlValue& v, double t0, double horizon_hint) {
+  const YamlMap m = v.map({"velocity", "path"});
+  m.exclusive("velocity", "path");
+  if (auto vel = m.find("velocity")) return ObstacleMotion::constant_velocity(vec3(*vel), t0);
+  const auto path = m.find("path");
+  if (!path) v.expected("a mapping with velocity: [vx, vy, vz] or path: {x, y, z}");
+  const YamlMap pm = path->map({"x", "y", "z"});
+  std::array<std::string, 3> texts{"0", "0", "0"};
+  static const char* const kAxis[3] = {"x", "y", "z"};
+  for (std::size_t a = 0; a < 3; ++a) {
+    if (auto e = pm.find(kAxis[a])) texts[a] = e->text();
+  }
+  ObstaclePath f;
+  try {
+    f = expression_obstacle_path(texts, path->path());
+  } catch (const Error& err) {
+    // name the axis whose expression is wrong (the expression's own message names it too)
+    std::string what = err.what();
+    for (std::size_t a = 0; a < 3; ++a) {
+      const std::string prefix = path->path() + "." + kAxis[a] + ": ";
+      if (what.compare(0, prefix.size(), prefix) == 0) {
+        pm.at(kAxis[a]).fail(what.substr(prefix.size()));
+      }
+    }
+    path->fail(what);
+  }
+  for (int k = 0; k <= 4; ++k) {
+    const double t = t0 + 0.25 * k * horizon_hint;
+    const ObstaclePathSample s = f(t);
+    if (!s.displacement.allFinite() || !s.velocity.allFinite() || !s.acceleration.allFinite()) {
+      path->fail("expected expressions with finite values, got a non-finite value at t = " +
+                 fmt(t) + " s");
+    }
+  }
+  std::string description = "path (" + texts[0] + ", " + texts[1] + ", " + texts[2] + ")";
+  return ObstacleMotion::along(std::move(f), std::move(description));
+}
+
+Superellipsoid load_obstacle(const YamlValue& v, std::size_t index, double t0,
+                             double horizon_hint) {
+  const YamlMap m = v.map({"name", "center", "semi_axes", "exponents", "motion"});
   Superellipsoid ob;
   ob.name = m.has("name") ? m.at("name").text() : "obstacle " + std::to_string(index + 1);
   ob.center = vec3(m.at("center"));
@@ -263,6 +305,7 @@ Superellipsoid load_obstacle(const YamlValue& v, std::size_t index) {
       }
     }
   }
+  if (auto motion = m.find("motion")) ob.motion = load_motion(*motion, t0, horizon_hint);
   return ob;
 }
 
@@ -346,9 +389,11 @@ void check_point_in_box(const YamlValue& src, const Eigen::Vector3d& point, cons
 
 void check_point_clear(const YamlValue& src, const Eigen::Vector3d& point,
                        const std::vector<Superellipsoid>& obstacles, const SafetyMargin& margin,
-                       const std::string& what) {
+                       const std::string& what, double time) {
   for (std::size_t k = 0; k < obstacles.size(); ++k) {
-    const ConstraintSurface s = constraint_surface(obstacles[k], margin);
+    // a moving obstacle where it is at `time` (the start or the arrival)
+    const ConstraintSurface s =
+        constraint_surface(obstacles[k].moving() ? obstacles[k].at(time) : obstacles[k], margin);
     const double h = level_set<PowerMethod::kStdPow>(s, point[0], point[1], point[2]);
     if (!(h >= 0.0)) {
       const double depth = -signed_distance(s, point);
@@ -467,7 +512,7 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
     if (!obs->is_null()) {
       const auto items = obs->items(0, limits::kMaxObstacles);
       for (std::size_t k = 0; k < items.size(); ++k)
-        p.obstacles.push_back(load_obstacle(items[k], k));
+        p.obstacles.push_back(load_obstacle(items[k], k, p.t0, p.horizon.duration));
     }
   }
   if (auto sm = m.find("safety_margin")) {
@@ -558,8 +603,10 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
   // Consistency of the boundary states with the bounds and obstacles.
   check_point_in_box(*start_pos, p.start.position, p.bounds, "a start position");
   check_point_in_box(*goal_pos, p.goal.position, p.bounds, "a goal position");
-  check_point_clear(*start_pos, p.start.position, p.obstacles, p.safety_margin, "a start position");
-  check_point_clear(*goal_pos, p.goal.position, p.obstacles, p.safety_margin, "a goal position");
+  check_point_clear(*start_pos, p.start.position, p.obstacles, p.safety_margin, "a start position",
+                    p.t0);
+  check_point_clear(*goal_pos, p.goal.position, p.obstacles, p.safety_margin, "a goal position",
+                    p.t0 + p.horizon.duration);
   check_angles_in_bounds(start_att, p.bounds.pitch, p.bounds.roll, "angle");
   check_angles_in_bounds(goal_att, p.bounds.pitch, p.bounds.roll, "angle");
   check_angles_in_bounds(start_rates, p.bounds.pitch_rate, p.bounds.roll_rate, "rate");

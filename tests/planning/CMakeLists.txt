@@ -17,3 +17,7 @@ if(TARGET flatquad_compiled)
   target_link_libraries(compare_formulations PRIVATE flatquad_compiled flatquad_warnings)
   target_include_directories(compare_formulations PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 endif()
+if(TARGET flatquad_compiled)
+  flatquad_add_test(test_moving_obstacles LABEL fast SOURCES test_moving_obstacles.cpp
+    LIBS flatquad_compiled)
+endif()

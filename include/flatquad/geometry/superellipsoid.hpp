@@ -24,6 +24,7 @@
 
 #include <Eigen/Core>
 
+#include "flatquad/geometry/obstacle_motion.hpp"
 #include "flatquad/geometry/power.hpp"
 
 namespace flatquad {
@@ -33,6 +34,19 @@ struct Superellipsoid {
   Eigen::Vector3d center = Eigen::Vector3d::Zero();     ///< (x_ob, y_ob, z_ob) [m]
   Eigen::Vector3d semi_axes = Eigen::Vector3d::Ones();  ///< (a, b, c) [m], positive
   Eigen::Vector3d exponents = Eigen::Vector3d::Constant(2.0);  ///< p per axis, >= 2
+  /// How the centre moves (geometry/obstacle_motion.hpp); standing still by default.
+  ObstacleMotion motion;
+
+  bool moving() const { return motion.moving(); }
+  /// The centre at time t [s] (`center` for a static obstacle).
+  Eigen::Vector3d center_at(double t) const {
+    return moving() ? Eigen::Vector3d(center + motion.offset_at(t).displacement) : center;
+  }
+  /// The obstacle frozen where it is at time t (a static copy).
+  Superellipsoid at(double t) const {
+    Superellipsoid s{name, center_at(t), semi_axes, exponents, ObstacleMotion{}};
+    return s;
+  }
 };
 
 enum class SafetyMarginKind {

@@ -49,12 +49,27 @@ inline void add_obstacle_clearance(const PlanningProblem& problem,
   };
   std::vector<Candidate> candidates;
   std::vector<double> proxy(ng);
+  // a moving obstacle (geometry/obstacle_motion.hpp): the path relative to its centre's
+  // displacement at each grid time, against the obstacle standing at `center`
+  std::vector<std::vector<Eigen::Vector3d>> relative(problem.obstacles.size());
+  for (std::size_t i = 0; i < problem.obstacles.size(); ++i) {
+    const Superellipsoid& ob = problem.obstacles[i];
+    if (!ob.moving()) continue;
+    relative[i].resize(ng);
+    for (std::size_t g = 0; g < ng; ++g) {
+      relative[i][g] = position[g] - (ob.center_at(poly.to_time(grid[g])) - ob.center);
+    }
+  }
+  const auto path_of = [&](std::size_t i) -> const std::vector<Eigen::Vector3d>& {
+    return problem.obstacles[i].moving() ? relative[i] : position;
+  };
   for (std::size_t i = 0; i < problem.obstacles.size(); ++i) {
     const LevelSet level_set(nominal_surface(problem.obstacles[i]));
-    for (std::size_t g = 0; g < ng; ++g) proxy[g] = level_set.first_order_distance(position[g]);
+    const std::vector<Eigen::Vector3d>& path = path_of(i);
+    for (std::size_t g = 0; g < ng; ++g) proxy[g] = level_set.first_order_distance(path[g]);
     const std::size_t g =
         static_cast<std::size_t>(std::min_element(proxy.begin(), proxy.end()) - proxy.begin());
-    candidates.push_back({i, g, signed_distance(level_set.surface(), position[g])});
+    candidates.push_back({i, g, signed_distance(level_set.surface(), path[g])});
   }
   double smallest = kUnbounded;
   for (const Candidate& c : candidates) smallest = std::min(smallest, c.distance);
@@ -62,21 +77,21 @@ inline void add_obstacle_clearance(const PlanningProblem& problem,
   for (const Candidate& c : candidates) {
     if (!(c.distance <= 1.5 * smallest + 0.05)) continue;
     const ConstraintSurface s = nominal_surface(problem.obstacles[c.obstacle]);
+    const std::vector<Eigen::Vector3d>& path = path_of(c.obstacle);
     const std::size_t g = c.g, lo = g == 0 ? 0 : g - 1, hi = std::min(ng - 1, g + 1);
     std::array<double, 3> taus{grid[lo], grid[g], grid[hi]};
-    std::array<double, 3> d{signed_distance(s, position[lo]), c.distance,
-                            signed_distance(s, position[hi])};
+    std::array<double, 3> d{signed_distance(s, path[lo]), c.distance, signed_distance(s, path[hi])};
     // walk downhill along the grid if the proxy's minimum is off the true one
     std::size_t at = g;
     for (int step = 0; step < 50; ++step) {
       if (d[0] < d[1] && at > 1) {
         --at;
         taus = {grid[at - 1], grid[at], grid[at + 1]};
-        d = {signed_distance(s, position[at - 1]), d[0], d[1]};
+        d = {signed_distance(s, path[at - 1]), d[0], d[1]};
       } else if (d[2] < d[1] && at + 2 < ng) {
         ++at;
         taus = {grid[at - 1], grid[at], grid[at + 1]};
-        d = {d[1], d[2], signed_distance(s, position[at + 1])};
+        d = {d[1], d[2], signed_distance(s, path[at + 1])};
       } else {
         break;
       }
@@ -91,7 +106,10 @@ inline void add_obstacle_clearance(const PlanningProblem& problem,
         // d'(t) is linear through s1 at the first midpoint and s2 at the second
         const double tau_min =
             std::clamp(0.5 * (taus[0] + taus[1]) - s1 / curvature, taus[0], taus[2]);
-        const double dm = signed_distance(s, poly.jet_at_tau(tau_min, 0).col(0));
+        const Superellipsoid& ob = problem.obstacles[c.obstacle];
+        Eigen::Vector3d p = poly.jet_at_tau(tau_min, 0).col(0);
+        if (ob.moving()) p -= ob.center_at(poly.to_time(tau_min)) - ob.center;
+        const double dm = signed_distance(s, p);
         if (dm < best) best = dm, best_tau = tau_min;
       }
     }

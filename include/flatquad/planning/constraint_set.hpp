@@ -198,12 +198,31 @@ inline std::vector<BoundaryCondition> boundary_conditions(const BoundaryState& s
   return out;
 }
 
-/// Both ends: X(t0) at tau = -1 and X(tf) at tau = +1.
+/// A whole flat-output jet at one end: F_a^(k) = J(a, k) for every axis and k = 0..4 (a replan's
+/// splice, PlanningProblem::start_jet and goal_jet).
+inline std::vector<BoundaryCondition> jet_conditions(const FlatJet& J, double tau,
+                                                     const char* end) {
+  const std::string where(end);
+  require(J.allFinite(), where + " jet: expected finite numbers");
+  static const char* const kAxis[3] = {"x", "y", "z"};
+  std::vector<BoundaryCondition> out;
+  for (int k = 0; k <= 4; ++k) {
+    for (int a = 0; a < 3; ++a) {
+      out.push_back({where + " jet " + kAxis[a] + " derivative " + std::to_string(k), tau,
+                     PointFunction::linear({{JetEntry{a, k}, 1.0}}), J(a, k)});
+    }
+  }
+  return out;
+}
+
+/// Both ends: X(t0) at tau = -1 and X(tf) at tau = +1 (or the whole jets when given).
 inline std::vector<BoundaryCondition> boundary_conditions(const PlanningProblem& p) {
   std::vector<BoundaryCondition> out =
-      boundary_conditions(p.start, -1.0, p.vehicle.gravity, "start");
+      p.start_jet ? jet_conditions(*p.start_jet, -1.0, "start")
+                  : boundary_conditions(p.start, -1.0, p.vehicle.gravity, "start");
   const std::vector<BoundaryCondition> goal =
-      boundary_conditions(p.goal, 1.0, p.vehicle.gravity, "goal");
+      p.goal_jet ? jet_conditions(*p.goal_jet, 1.0, "goal")
+                 : boundary_conditions(p.goal, 1.0, p.vehicle.gravity, "goal");
   out.insert(out.end(), goal.begin(), goal.end());
   return out;
 }

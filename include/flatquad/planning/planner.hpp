@@ -101,14 +101,43 @@ inline void validate_planning_problem(const PlanningProblem& p) {
                 (ob.exponents.array() <= limits::kMaxObstacleExponent).all(),
             "obstacle " + std::to_string(i + 1) +
                 ": expected a finite centre, positive semi-axes and exponents in [2, 100]");
-    const ConstraintSurface s = constraint_surface(ob, p.safety_margin);
+    if (ob.moving()) {
+      const std::string which = "obstacle " + (ob.name.empty() ? std::to_string(i + 1) : ob.name);
+      require(p.method == PlanningMethod::kFlat,
+              which +
+                  " moves: expected method flat (full_collocation plans around static "
+                  "obstacles only)");
+      require(ob.motion.kind != ObstacleMotionKind::kConstantVelocity ||
+                  (ob.motion.velocity.allFinite() && std::isfinite(ob.motion.reference_time)),
+              which + " motion velocity: expected finite numbers [m/s]");
+      require(ob.motion.kind != ObstacleMotionKind::kPath || (ob.motion.path && *ob.motion.path),
+              which + " motion path: expected a function of time");
+      for (const double t : {p.t0, p.t0 + p.horizon.duration}) {
+        const ObstaclePathSample m = ob.motion.offset_at(t);
+        require(m.displacement.allFinite() && m.velocity.allFinite() && m.acceleration.allFinite(),
+                which + " motion: expected a finite position, velocity and acceleration at t = " +
+                    std::to_string(t) + " s");
+      }
+    }
+    const double end_time = p.t0 + p.horizon.duration;
     for (const BoundaryState* b : {&p.start, &p.goal}) {
+      // a moving obstacle where it is at the start and at the (initial) arrival time
+      const ConstraintSurface s = constraint_surface(
+          ob.moving() ? ob.at(b == &p.start ? p.t0 : end_time) : ob, p.safety_margin);
       require(
           level_set<PowerMethod::kStdPow>(s, b->position[0], b->position[1], b->position[2]) > 0.0,
           std::string(b == &p.start ? "start" : "goal") + " position: inside obstacle " +
               (ob.name.empty() ? std::to_string(i + 1) : ob.name) + " (margin included)");
     }
   }
+  require(p.method == PlanningMethod::kFlat || (!p.start_jet && !p.goal_jet),
+          "start_jet, goal_jet: expected method flat");
+  require(!p.start_jet ||
+              (p.start_jet->allFinite() && (p.start_jet->col(0) - p.start.position).norm() <= 1e-9),
+          "start_jet: expected finite numbers, its position equal to start.position");
+  require(!p.goal_jet ||
+              (p.goal_jet->allFinite() && (p.goal_jet->col(0) - p.goal.position).norm() <= 1e-9),
+          "goal_jet: expected finite numbers, its position equal to goal.position");
   require(std::isfinite(p.safety_margin.value) && p.safety_margin.value >= 0.0,
           "safety_margin value: expected a finite number >= 0");
   require(p.cost.kind != CostKind::kMinTime || p.horizon.free,

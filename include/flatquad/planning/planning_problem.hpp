@@ -5,12 +5,14 @@
 #pragma once
 
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "flatquad/core/vehicle.hpp"
+#include "flatquad/flatness/flat_jet.hpp"
 #include "flatquad/geometry/superellipsoid.hpp"
 #include "flatquad/nlp/problem.hpp"
 #include "flatquad/spline/collocation.hpp"
@@ -141,6 +143,13 @@ struct PlanningProblem {
   CollocationSpec collocation;
   BoundaryState start;
   BoundaryState goal;
+  /// Optional: the flat outputs' whole jet at t0 (column k = k-th derivative, position to snap),
+  /// imposed instead of `start`'s (B1)-(B6): a replan continues the previous reference to snap
+  /// (planning/replanner.hpp). `start.position` must equal its first column.
+  std::optional<FlatJet> start_jet;
+  /// The same at tf instead of `goal`'s conditions (a receding window that ends on the previous
+  /// reference).
+  std::optional<FlatJet> goal_jet;
   BoundsSpec bounds;
   std::vector<Superellipsoid> obstacles;
   SafetyMargin safety_margin;

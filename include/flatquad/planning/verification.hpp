@@ -39,14 +39,28 @@ namespace detail {
 
 // An obstacle family's value on the dense grid: evaluate_point_function() of kObstacle, bit for
 // bit, with the exponents classified once (geometry/superellipsoid.hpp's LevelSet).
+// A moving obstacle (geometry/obstacle_motion.hpp) is evaluated where it is at each dense time:
+// the path is taken relative to the centre's displacement.
 struct DenseObstacle {
   LevelSet level_set;
   bool logarithmic = false;
+  const Superellipsoid* moving = nullptr;  ///< the obstacle when it moves
 
-  explicit DenseObstacle(const PointFunction& f)
-      : level_set(f.surface), logarithmic(f.logarithmic) {}
-  double value(const FlatJet& J) const {
-    const double h = level_set(J(0, 0), J(1, 0), J(2, 0));
+  explicit DenseObstacle(const PointFunction& f, const Superellipsoid* moving_obstacle = nullptr)
+      : level_set(f.surface), logarithmic(f.logarithmic), moving(moving_obstacle) {}
+  /// The position relative to a static obstacle at the surface's centre: p - (c(t) - centre).
+  Eigen::Vector3d relative(const Eigen::Vector3d& p, double t) const {
+    if (moving == nullptr) return p;
+    return p - (moving->center_at(t) - level_set.surface().center);
+  }
+  double value(const FlatJet& J, double t) const {
+    double h = 0.0;
+    if (moving == nullptr) {
+      h = level_set(J(0, 0), J(1, 0), J(2, 0));
+    } else {
+      const Eigen::Vector3d p = relative(J.col(0), t);
+      h = level_set(p[0], p[1], p[2]);
+    }
     if (!logarithmic) return h;
     const double level = level_set.surface().level;
     return std::log(h + level) - std::log(level);
@@ -122,17 +136,24 @@ DenseCheck check_dense_grid_on(const PlanningProblem& problem,
     }
     if (fam.function.kind == PointFunctionKind::kObstacle) {
       obstacle_of[f] = static_cast<int>(obstacles.size());
-      obstacles.emplace_back(fam.function);
+      const Superellipsoid* ob =
+          fam.index >= 0 && static_cast<std::size_t>(fam.index) < problem.obstacles.size()
+              ? &problem.obstacles[static_cast<std::size_t>(fam.index)]
+              : nullptr;
+      obstacles.emplace_back(fam.function, ob != nullptr && ob->moving() ? ob : nullptr);
     }
   }
+  bool moving_obstacles = false;
+  for (const detail::DenseObstacle& o : obstacles) moving_obstacles |= o.moving != nullptr;
   for (std::size_t g = 0; g < ng; ++g) {
     const FlatJet J = jet_at(grid[g], axis_order);
     positions[g] = J.col(0);
+    const double time = moving_obstacles ? to_time(grid[g]) : 0.0;
     for (std::size_t f = 0; f < nf; ++f) {
       const ConstraintFamily& fam = families[f];
       double value =
           obstacle_of[f] >= 0
-              ? obstacles[static_cast<std::size_t>(obstacle_of[f])].value(J)
+              ? obstacles[static_cast<std::size_t>(obstacle_of[f])].value(J, time)
               : evaluate_point_function_on_jet(fam.function, entries[f], J, problem.vehicle);
       double lower = fam.lower, upper = fam.upper;
       if (fam.squared) value = std::sqrt(std::max(0.0, value)), upper = std::sqrt(upper);
@@ -163,7 +184,9 @@ DenseCheck check_dense_grid_on(const PlanningProblem& problem,
       cv.constraint += (value - upper >= fam.lower - value) ? " max" : " min";
     }
     if (fam.kind == ConstraintFamilyKind::kObstacle && v[worst] > 0.0) {
-      cv.depth = std::max(0.0, -signed_distance(fam.function.surface, positions[worst]));
+      const detail::DenseObstacle& ob = obstacles[static_cast<std::size_t>(obstacle_of[f])];
+      cv.depth = std::max(
+          0.0, -signed_distance(fam.function.surface, ob.relative(positions[worst], cv.time)));
     }
     rep.per_constraint.push_back(cv);
     if (cv.violation > rep.worst.violation) rep.worst = cv;

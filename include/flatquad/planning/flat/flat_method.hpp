@@ -186,9 +186,16 @@ class FlatMethod {
       const ConstraintFamily& fam = families_[f];
       if (fam.on_control_points) continue;
       for (std::size_t k = 0; k < taus_.size(); ++k) {
-        if (fam.kind == ConstraintFamilyKind::kObstacle &&
-            !screening_keeps_obstacle_row(fam.function.surface, jets[k].col(0), options_)) {
-          continue;
+        if (fam.kind == ConstraintFamilyKind::kObstacle) {
+          // a moving obstacle screens where it is at the point's time
+          ConstraintSurface surface = fam.function.surface;
+          const Superellipsoid& ob = problem_.obstacles[static_cast<std::size_t>(fam.index)];
+          if (ob.moving()) {
+            surface.center +=
+                ob.center_at(reference.t0() + 0.5 * (taus_[k] + 1.0) * reference.duration()) -
+                ob.center;
+          }
+          if (!screening_keeps_obstacle_row(surface, jets[k].col(0), options_)) continue;
         }
         if (fam.kind == ConstraintFamilyKind::kLift &&
             !screening_keeps_lift_row(jets[k](2, 2), fam.lower, problem_.vehicle.gravity,

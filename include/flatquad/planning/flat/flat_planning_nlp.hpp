@@ -349,6 +349,21 @@ class FlatPlanningNlp final : public nlp::Problem {
       detail::Term t = make_term(fam.function, s.tau);
       t.lower = fam.lower;
       t.upper = fam.upper;
+      if (fam.kind == ConstraintFamilyKind::kObstacle &&
+          problem_.obstacles[static_cast<std::size_t>(fam.index)].moving()) {
+        // a moving obstacle: its centre at the row's time (geometry/obstacle_motion.hpp)
+        const Superellipsoid& ob = problem_.obstacles[static_cast<std::size_t>(fam.index)];
+        const double fraction = 0.5 * (s.tau + 1.0);
+        if (free_horizon_) {
+          t.moving_obstacle = &ob;
+          t.moving_t0 = problem_.t0;
+          t.time_fraction = fraction;
+          t.uses_horizon = true;
+        } else {
+          t.function.surface.center +=
+              ob.center_at(problem_.t0 + fraction * fixed_duration_) - ob.center;
+        }
+      }
       rows_.push_back(t);
     }
   }

@@ -21,6 +21,7 @@
 #include "flatquad/core/vehicle.hpp"
 #include "flatquad/detail/autodiff/dual1.hpp"
 #include "flatquad/detail/autodiff/dual2.hpp"
+#include "flatquad/geometry/superellipsoid.hpp"
 #include "flatquad/nlp/slot_table.hpp"
 #include "flatquad/planning/detail/point_functions.hpp"
 #include "flatquad/planning/flat/detail/jet_supports.hpp"
@@ -41,6 +42,11 @@ struct Term {
   int deriv_begin = 0;               ///< gradient (nv) then Hessian (lower, row-major)
   int nv = 0;                        ///< autodiff variables: entries (+ 1 for T)
   double value = 0.0;                ///< cached value
+  /// An obstacle row of a moving obstacle with a free horizon: its centre is taken at
+  /// t = moving_t0 + time_fraction T, a function of T (geometry/obstacle_motion.hpp). Null
+  /// otherwise (a fixed horizon puts the centre at the row's time into `function`).
+  const Superellipsoid* moving_obstacle = nullptr;
+  double moving_t0 = 0.0, time_fraction = 0.0;
 };
 
 class TermTable {
@@ -165,6 +171,12 @@ class TermTable {
       double ck = 1.0;
       for (int k = 0; k < en.order; ++k) ck *= c;
       e[static_cast<std::size_t>(i)] = supports.tau_jet(t.instant, en.axis, en.order) * ck;
+    }
+    if (t.moving_obstacle != nullptr) {
+      // p - c(t) = (e - shift) - surface centre, shift = c(t) - surface centre
+      const Eigen::Vector3d c = t.moving_obstacle->center_at(t.moving_t0 + t.time_fraction * T);
+      for (int a = 0; a < 3; ++a)
+        e[static_cast<std::size_t>(a)] -= c[a] - t.function.surface.center[a];
     }
     double f = evaluate_point_function(t.function, e.data(), vehicle);
     if (t.time_weighted) f *= 0.5 * t.weight * T;
@@ -294,6 +306,20 @@ class TermTable {
       e[static_cast<std::size_t>(i)] =
           D::variable(supports.tau_jet(t.instant, en.axis, en.order), i) *
           cp[static_cast<std::size_t>(en.order)];
+    }
+    if (t.moving_obstacle != nullptr) {
+      // the centre c(t(T)), t = t0 + s T, to second order in T (exact value, gradient and
+      // Hessian): c + c' s dT + c'' s^2 dT^2 / 2, dT = T - T (zero value, unit derivative)
+      const double s = t.time_fraction;
+      const Superellipsoid& ob = *t.moving_obstacle;
+      const ObstaclePathSample m = ob.motion.offset_at(t.moving_t0 + s * T);
+      const D dT = horizon - T;
+      for (int a = 0; a < 3; ++a) {
+        const double shift = ob.center[a] + m.displacement[a] - t.function.surface.center[a];
+        e[static_cast<std::size_t>(a)] =
+            e[static_cast<std::size_t>(a)] -
+            (D(shift) + dT * (m.velocity[a] * s) + (dT * dT) * (0.5 * m.acceleration[a] * s * s));
+      }
     }
     D f = evaluate_point_function(t.function, e.data(), vehicle);
     if (t.time_weighted) f = f * (0.5 * t.weight) * horizon;
