@@ -21,3 +21,6 @@ if(TARGET flatquad_compiled)
   flatquad_add_test(test_moving_obstacles LABEL fast SOURCES test_moving_obstacles.cpp
     LIBS flatquad_compiled)
 endif()
+if(TARGET flatquad_compiled)
+  flatquad_add_test(test_replanner LABEL fast SOURCES test_replanner.cpp LIBS flatquad_compiled)
+endif()
