@@ -31,7 +31,7 @@ target_link_libraries(flatquad_cli_io
   PRIVATE flatquad_warnings)
 set_target_properties(flatquad_cli_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-add_library(flatquad_cli_core STATIC backend_plan.cpp backend_track.cpp)
+add_library(flatquad_cli_core STATIC backend_plan.cpp backend_track.cpp track_replan.cpp)
 target_link_libraries(flatquad_cli_core
   PUBLIC flatquad_cli_io flatquad_compiled flatquad::ipopt flatquad::nlopt flatquad::cvode
   PRIVATE flatquad_warnings)

@@ -5,8 +5,11 @@
 
 namespace flatquad::cli {
 
-SimulationResult run_tracking(const TrackSpec& track, ControllerKind kind,
-                              const VehicleParameters& vehicle, const FlatTrajectory& reference) {
+namespace {
+
+template <class Reference>
+SimulationResult track_reference(const TrackSpec& track, ControllerKind kind,
+                                 const VehicleParameters& vehicle, const Reference& reference) {
   PlantOptions plant = track.plant;
   bool any = false;
   for (const auto& e : track.disturbance_expressions) any = any || e != "0";
@@ -19,12 +22,25 @@ SimulationResult run_tracking(const TrackSpec& track, ControllerKind kind,
   }
   FlatnessController controller(kind, vehicle, track.controller);
   if (controller.observer()) {
-    const ObserverTracker<FlatTrajectory> tracker(reference, std::move(controller),
-                                                  DisturbanceObserver(vehicle, track.observer));
+    const ObserverTracker<Reference> tracker(reference, std::move(controller),
+                                             DisturbanceObserver(vehicle, track.observer));
     return simulate_closed_loop(tracker, plant, track.simulation);
   }
-  const TrajectoryTracker<FlatTrajectory> tracker(reference, std::move(controller));
+  const TrajectoryTracker<Reference> tracker(reference, std::move(controller));
   return simulate_closed_loop(tracker, plant, track.simulation);
+}
+
+}  // namespace
+
+SimulationResult run_tracking(const TrackSpec& track, ControllerKind kind,
+                              const VehicleParameters& vehicle, const FlatTrajectory& reference) {
+  return track_reference(track, kind, vehicle, reference);
+}
+
+SimulationResult run_tracking(const TrackSpec& track, ControllerKind kind,
+                              const VehicleParameters& vehicle,
+                              const SplicedTrajectory& reference) {
+  return track_reference(track, kind, vehicle, reference);
 }
 
 }  // namespace flatquad::cli

@@ -9,6 +9,7 @@
 #include "flatquad/planning/plan_result.hpp"
 #include "flatquad/simulation/closed_loop.hpp"
 #include "flatquad/trajectory/flat_trajectory.hpp"
+#include "flatquad/trajectory/spliced_trajectory.hpp"
 #include "scenario.hpp"
 
 namespace flatquad::cli {
@@ -27,5 +28,9 @@ PlanResult run_planner(const PlanningProblem& problem,
 /// options the controller or simulation reject.
 SimulationResult run_tracking(const TrackSpec& track, ControllerKind kind,
                               const VehicleParameters& vehicle, const FlatTrajectory& reference);
+
+/// The same tracking a spliced reference (track.replan: every accepted replan, C^4 splices).
+SimulationResult run_tracking(const TrackSpec& track, ControllerKind kind,
+                              const VehicleParameters& vehicle, const SplicedTrajectory& reference);
 
 }  // namespace flatquad::cli

@@ -20,6 +20,17 @@ namespace flatquad::cli {
 /// Names of the five disturbance channels of (63)-(67), in Disturbance order.
 inline const std::array<const char*, 5> kDisturbanceChannels{"x", "y", "z", "theta", "phi"};
 
+/// `track.replan` (docs/replanning.md): replanning in the loop.
+struct ReplanSpec {
+  bool enabled = false;
+  double rate = 20.0;           ///< replans per second [Hz]
+  double horizon = kUnbounded;  ///< receding window [s]; infinity: to the goal every time
+  std::string solver;           ///< the replans' solver ("": plan.solver.name)
+  double sensing_radius =
+      kUnbounded;        ///< obstacles known within this distance [m] of their surface
+  double latency = 0.0;  ///< each plan is used this long after it is started [s]
+};
+
 /// The `track:` section (docs/scenario.md, "track").
 struct TrackSpec {
   std::vector<ControllerKind> controllers{ControllerKind::kFeedback, ControllerKind::kFeedforward,
@@ -40,6 +51,7 @@ struct TrackSpec {
   /// Named constants the expressions may use (LoadOptions::disturbance_constants).
   ExpressionConstants disturbance_constants{};
   SimulationOptions simulation;  ///< integrator, rates, duration, divergence limit
+  ReplanSpec replan;             ///< `track.replan`
 };
 
 struct Scenario {

@@ -853,9 +853,10 @@ ObserverOptions load_observer(const YamlValue& v) {
 
 TrackSpec load_track(const YamlValue& v, const PlanningProblem* plan,
                      const ExpressionConstants& constants) {
-  const YamlMap m = v.map({"controllers", "gains", "poles", "robust", "feedforward_reconstruction",
-                           "attitude_limit", "attitude_limit_deg", "plant", "integrator",
-                           "divergence_limit", "observer", "fail_on_collision", "hover_before"});
+  const YamlMap m =
+      v.map({"controllers", "gains", "poles", "robust", "feedforward_reconstruction",
+             "attitude_limit", "attitude_limit_deg", "plant", "integrator", "divergence_limit",
+             "observer", "fail_on_collision", "hover_before", "replan"});
   TrackSpec t;
   t.disturbance_constants = constants;
   if (auto c = m.find("controllers")) {
@@ -950,6 +951,25 @@ TrackSpec load_track(const YamlValue& v, const PlanningProblem* plan,
   if (auto p = m.find("plant")) load_plant(*p, horizon_hint, &t);
   if (auto i = m.find("integrator")) load_integrator(*i, &t);
   if (auto d = m.find("divergence_limit")) t.simulation.divergence_limit = d->positive();
+  if (auto r = m.find("replan")) {
+    const YamlMap rm = r->map({"rate", "horizon", "solver", "sensing_radius", "latency"});
+    t.replan.enabled = true;
+    if (!plan) r->fail("replanning needs the scenario's plan section (the problem it replans)");
+    if (auto x = rm.find("rate")) {
+      t.replan.rate = x->positive();
+      if (!(t.replan.rate <= 1000.0)) x->expected("a rate in (0, 1000] Hz");
+    }
+    if (auto x = rm.find("horizon")) t.replan.horizon = x->positive();
+    if (auto x = rm.find("solver")) t.replan.solver = x->choice({"ipopt", "nlopt"});
+    if (auto x = rm.find("sensing_radius")) t.replan.sensing_radius = x->non_negative();
+    if (auto x = rm.find("latency")) {
+      t.replan.latency = x->non_negative();
+      if (!(t.replan.latency < horizon_hint)) x->expected("a latency shorter than the horizon [s]");
+    }
+    if (plan->horizon.free) {
+      r->fail("replanning needs a fixed plan.horizon (the arrival time), got a free one");
+    }
+  }
   m.exclusive("attitude_limit", "attitude_limit_deg");
   if (auto a = m.find("attitude_limit")) {
     t.controller.attitude_limit = a->number();

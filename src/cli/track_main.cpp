@@ -21,6 +21,7 @@
 #include "number_format.hpp"
 #include "plan_io.hpp"
 #include "scenario.hpp"
+#include "track_replan.hpp"
 #include "track_report.hpp"
 #include "yaml_view.hpp"
 
@@ -58,7 +59,8 @@ std::string track_summary_json(const cli::Scenario& scenario,
                                const std::vector<cli::TrackOutcome>& outcomes,
                                const flatquad::FlatTrajectory& reference,
                                const std::string& plan_file, const flatquad::PlanResult* planned,
-                               const cli::PlanRunInfo& plan_info, const std::string& plan_status) {
+                               const cli::PlanRunInfo& plan_info, const std::string& plan_status,
+                               const cli::ReplanRun* replan) {
   cli::JsonWriter j;
   j.begin_object();
   j.key("format").value("flatquad-track-summary");
@@ -96,6 +98,10 @@ std::string track_summary_json(const cli::Scenario& scenario,
   j.key("controllers").begin_array();
   for (const auto& o : outcomes) cli::write_outcome_json(j, o);
   j.end_array();
+  if (replan != nullptr) {
+    j.key("replan");
+    cli::write_replan_json(j, track.replan, *replan);
+  }
   j.key("plan");
   if (planned) {
     cli::write_plan_summary(j, scenario, *planned, plan_info);
@@ -155,6 +161,10 @@ int run(int argc, char** argv) {
     scenario = cli::load_scenario_file(scenario_path, load);
     if (!controllers.empty()) scenario.track.controllers = parse_controllers(controllers);
     if (!solver.empty()) scenario.problem.solver.name = solver;
+    if (!plan_file.empty() && scenario.track.replan.enabled) {
+      throw cli::InputError({scenario.file, 0, 0},
+                            "track.replan: replanning plans in-process; drop --plan " + plan_file);
+    }
     if (!plan_file.empty()) {
       loaded = cli::read_plan_file(plan_file);
       if (loaded.status == "unverified") {
@@ -173,6 +183,8 @@ int run(int argc, char** argv) {
   }
 
   flatquad::FlatTrajectory reference;
+  cli::ReplanRun replan_run;
+  const bool replanning = scenario.track.replan.enabled;
   flatquad::PlanResult planned;
   cli::PlanRunInfo plan_info;
   bool have_planned = false;
@@ -182,7 +194,13 @@ int run(int argc, char** argv) {
       if (verbose) {
         log = [](const std::string& line) { std::cerr << "flatquad-track: " << line << "\n"; };
       }
-      planned = cli::run_planner(scenario.problem, scenario.planner, log);
+      if (scenario.track.replan.enabled) {
+        // the first plan knows the obstacles sensed at t0; the replans follow (track_replan.hpp)
+        replan_run = cli::run_replanning(scenario, log);
+        planned = replan_run.first;
+      } else {
+        planned = cli::run_planner(scenario.problem, scenario.planner, log);
+      }
     } catch (const flatquad::Error& e) {
       cli::print_error(scenario.file + ": the planner rejected the problem: " + e.what());
       return cli::kExitBadInput;
@@ -207,7 +225,11 @@ int run(int argc, char** argv) {
     }
     reference = planned.trajectory.bspline();
     have_planned = true;
-    if (!quiet) std::cout << cli::plan_report_text(scenario, planned, plan_info) << "\n";
+    if (!quiet) {
+      std::cout << cli::plan_report_text(scenario, planned, plan_info);
+      if (replanning) std::cout << cli::replan_report_text(scenario.track.replan, replan_run);
+      std::cout << "\n";
+    }
   } else {
     reference = loaded.trajectory;
   }
@@ -217,7 +239,10 @@ int run(int argc, char** argv) {
     cli::TrackOutcome o;
     o.controller = kind;
     try {
-      o.result = cli::run_tracking(scenario.track, kind, scenario.problem.vehicle, reference);
+      o.result = replanning
+                     ? cli::run_tracking(scenario.track, kind, scenario.problem.vehicle,
+                                         replan_run.reference)
+                     : cli::run_tracking(scenario.track, kind, scenario.problem.vehicle, reference);
     } catch (const flatquad::Error& e) {
       o.error = e.what();
     }
@@ -241,11 +266,15 @@ int run(int argc, char** argv) {
       cli::write_file_atomically(o.csv_path,
                                  cli::track_csv(o.result, o.controller, scenario.problem.vehicle));
     }
+    if (replanning) {
+      cli::write_file_atomically((fs::path(out_dir) / "replans.csv").string(),
+                                 cli::replans_csv(replan_run));
+    }
     const std::string summary_path = (fs::path(out_dir) / "summary.json").string();
     cli::write_file_atomically(
-        summary_path,
-        track_summary_json(scenario, outcomes, reference, plan_file,
-                           have_planned ? &planned : nullptr, plan_info, loaded.status));
+        summary_path, track_summary_json(scenario, outcomes, reference, plan_file,
+                                         have_planned ? &planned : nullptr, plan_info,
+                                         loaded.status, replanning ? &replan_run : nullptr));
   } catch (const flatquad::Error& e) {
     cli::print_error(e.what());
     return cli::kExitFailure;

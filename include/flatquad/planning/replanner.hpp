@@ -67,6 +67,11 @@ struct ReplannerOptions {
   /// known obstacles at their predicted positions) over [t, end]: no solve, and a world that
   /// has not changed flies the first plan bit for bit. false: solve at every update.
   bool keep_valid_plan = true;
+  /// When a replan is rejected, plan once more in the same update with this solver ("ipopt",
+  /// "nlopt"; empty: no second try), warm-started alike. A fast first-order solver (NLopt SLSQP)
+  /// can fail from a warm start that crosses an obstacle that just appeared; Ipopt then finds
+  /// the way around. The result's times include both tries.
+  std::string fallback_solver;
   /// Called before each plan with its number (0: initialize()) and what will be planned; for
   /// diagnostics and fault injection in tests.
   std::function<void(int, PlanningProblem&, PlannerOptions&)> customize;
@@ -78,7 +83,9 @@ struct ReplanResult {
   double horizon = 0.0;    ///< the planned span [s]
   bool attempted = false;  ///< false: nothing planned (too close to the goal)
   bool accepted = false;   ///< the plan became the reference
-  bool kept = false;       ///< keep_valid_plan: the current reference still verified, no solve
+  bool kept = false;
+  bool fallback = false;  ///< the first try was rejected and fallback_solver planned again ///<
+                          ///< keep_valid_plan: the current reference still verified, no solve
   PlanStatus status = PlanStatus::kInvalidProblem;
   std::string message;  ///< the planner's message, or why nothing was planned
   int iterations = 0;   ///< solver iterations, all solves
@@ -197,6 +204,18 @@ class Replanner {
     r.horizon = p.horizon.duration;
     r.known_obstacles = static_cast<int>(p.obstacles.size());
     PlanResult result = plan(p, o);
+    if (result.status != PlanStatus::kVerified && !first && !options_.fallback_solver.empty() &&
+        options_.fallback_solver != p.solver.name) {
+      const double solve = result.solve_seconds, setup = result.setup_seconds;
+      const int iterations = result.total_iterations, solves = result.solves;
+      p.solver.name = options_.fallback_solver;
+      result = plan(p, o);
+      result.solve_seconds += solve;
+      result.setup_seconds += setup;
+      result.total_iterations += iterations;
+      result.solves += solves;
+      r.fallback = true;
+    }
     r.status = result.status;
     r.message = result.message;
     r.iterations = result.total_iterations;

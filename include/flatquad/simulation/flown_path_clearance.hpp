@@ -7,7 +7,8 @@
 // evaluated at every sample; around every local minimum the path between the neighbouring
 // samples is the cubic Hermite interpolant of those positions and velocities (error O(h^4)), on
 // which a golden-section search finds the closest point. The flown path has `collided` when it
-// enters a nominal obstacle (a distance below zero).
+// enters a nominal obstacle (a distance below zero). A moving obstacle
+// (geometry/obstacle_motion.hpp) is measured where it truly is at each instant.
 #pragma once
 
 #include <algorithm>
@@ -75,15 +76,16 @@ inline Eigen::Vector3d flown_position(const std::vector<TrackingSample>& samples
                           samples[i + 1].t, {b[kX], b[kY], b[kZ]}, {b[kVx], b[kVy], b[kVz]}, t);
 }
 
-/// Golden-section minimum of f on the Hermite path over [t_lo, t_hi] (the samples lo..hi, which
-/// bracket a local minimum of the sampled values); returns the better of it and `best`.
+/// Golden-section minimum of f(position, t) on the Hermite path over [t_lo, t_hi] (the samples
+/// lo..hi, which bracket a local minimum of the sampled values); returns the better of it and
+/// `best`.
 template <class F>
-ClosestApproach refine_minimum(const std::vector<TrackingSample>& samples, std::size_t lo,
-                               std::size_t hi, const F& f, ClosestApproach best) {
+ClosestApproach refine_minimum_in_time(const std::vector<TrackingSample>& samples, std::size_t lo,
+                                       std::size_t hi, const F& f, ClosestApproach best) {
   auto value = [&](double t) {
     std::size_t i = lo;
     while (i + 1 < hi && samples[i + 1].t < t) ++i;
-    return f(flown_position(samples, i, t));
+    return f(flown_position(samples, i, t), t);
   };
   const double g = 0.3819660112501051;  // (3 - sqrt 5) / 2
   double a = samples[lo].t, b = samples[hi].t;
@@ -100,6 +102,40 @@ ClosestApproach refine_minimum(const std::vector<TrackingSample>& samples, std::
   }
   const double t = f1 < f2 ? x1 : x2, d = std::min(f1, f2);
   if (d < best.distance) best = {d, t};
+  return best;
+}
+
+/// The same for f(position) alone.
+template <class F>
+ClosestApproach refine_minimum(const std::vector<TrackingSample>& samples, std::size_t lo,
+                               std::size_t hi, const F& f, ClosestApproach best) {
+  return refine_minimum_in_time(
+      samples, lo, hi, [&f](const Eigen::Vector3d& p, double) { return f(p); }, best);
+}
+
+/// The closest approach of the flight to the level surface s of a moving obstacle, where it is
+/// at each time (its centre's displacement from `ob.center` applied to s).
+inline ClosestApproach closest_approach_moving(const std::vector<TrackingSample>& samples,
+                                               const ConstraintSurface& s,
+                                               const Superellipsoid& ob) {
+  using namespace state_index;
+  ClosestApproach best;
+  const std::size_t n = samples.size();
+  if (n == 0) return best;
+  auto f = [&](const Eigen::Vector3d& p, double t) {
+    return signed_distance(s, Eigen::Vector3d(p - (ob.center_at(t) - ob.center)));
+  };
+  std::vector<double> d(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const State& X = samples[i].state;
+    d[i] = f(Eigen::Vector3d(X[kX], X[kY], X[kZ]), samples[i].t);
+    if (d[i] < best.distance) best = {d[i], samples[i].t};
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool local = (i == 0 || d[i] <= d[i - 1]) && (i + 1 == n || d[i] <= d[i + 1]);
+    if (!local || n < 2) continue;
+    best = refine_minimum_in_time(samples, i == 0 ? 0 : i - 1, std::min(n - 1, i + 1), f, best);
+  }
   return best;
 }
 
@@ -144,8 +180,16 @@ inline FlownPathClearance flown_path_clearance(const std::vector<TrackingSample>
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
     ObstacleClearance o;
     o.name = detail::obstacle_name(obstacles[i], i);
-    o.nominal = detail::closest_approach(samples, nominal_surface(obstacles[i]));
-    o.margin = detail::closest_approach(samples, constraint_surface(obstacles[i], margin));
+    if (obstacles[i].moving()) {
+      // a moving obstacle where it truly is at each instant (geometry/obstacle_motion.hpp)
+      o.nominal =
+          detail::closest_approach_moving(samples, nominal_surface(obstacles[i]), obstacles[i]);
+      o.margin = detail::closest_approach_moving(samples, constraint_surface(obstacles[i], margin),
+                                                 obstacles[i]);
+    } else {
+      o.nominal = detail::closest_approach(samples, nominal_surface(obstacles[i]));
+      o.margin = detail::closest_approach(samples, constraint_surface(obstacles[i], margin));
+    }
     if (o.nominal.distance < c.nominal.distance) c.nominal = o.nominal, c.nominal_obstacle = o.name;
     if (o.margin.distance < c.margin.distance) c.margin = o.margin, c.margin_obstacle = o.name;
     c.obstacles.push_back(o);

@@ -1,0 +1,232 @@
+#include "track_replan.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "flatquad/geometry/distance.hpp"
+#include "number_format.hpp"
+
+namespace flatquad::cli {
+
+namespace {
+
+bool within_sensing(const Superellipsoid& truth, const Eigen::Vector3d& p, double t,
+                    double radius) {
+  if (!(radius < kUnbounded)) return true;
+  return signed_distance(nominal_surface(truth.at(t)), p) <= radius;
+}
+
+// nearest-rank percentile of sorted values
+double percentile(const std::vector<double>& sorted, double q) {
+  if (sorted.empty()) return std::nan("");
+  const auto k = static_cast<std::size_t>(std::ceil(q * static_cast<double>(sorted.size())));
+  return sorted[std::min(sorted.size() - 1, k == 0 ? 0 : k - 1)];
+}
+
+std::vector<double> solved_latencies(const ReplanRun& run) {
+  std::vector<double> v;
+  for (const ReplanRecord& r : run.records) {
+    if (r.result.index > 0 && r.result.attempted) v.push_back(r.result.wall_seconds);
+  }
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+}  // namespace
+
+Superellipsoid predicted_obstacle(const Superellipsoid& truth, double t) {
+  if (!truth.moving()) return truth;
+  Superellipsoid p = truth;
+  p.center = truth.center_at(t);
+  p.motion = ObstacleMotion::constant_velocity(truth.motion.offset_at(t).velocity, t);
+  return p;
+}
+
+ReplanRun run_replanning(const Scenario& scenario, const PlannerLog& log) {
+  const ReplanSpec& spec = scenario.track.replan;
+  const PlanningProblem& truth = scenario.problem;
+  ReplanRun run;
+  std::vector<bool> known(truth.obstacles.size(), false);
+  auto sense = [&](double t, const Eigen::Vector3d& p) {
+    for (std::size_t i = 0; i < truth.obstacles.size(); ++i) {
+      if (!known[i] && within_sensing(truth.obstacles[i], p, t, spec.sensing_radius)) {
+        known[i] = true;
+        run.sightings.push_back({truth.obstacles[i].name, t});
+      }
+    }
+  };
+  auto predicted = [&](double t) {
+    std::vector<Superellipsoid> out;
+    for (std::size_t i = 0; i < truth.obstacles.size(); ++i) {
+      if (known[i]) out.push_back(predicted_obstacle(truth.obstacles[i], t));
+    }
+    return out;
+  };
+  sense(truth.t0, truth.start.position);
+  PlanningProblem first = truth;
+  first.obstacles = predicted(truth.t0);
+  ReplannerOptions options;
+  options.planner = scenario.planner;
+  if (log) options.planner.log = log;
+  options.window = spec.horizon;
+  // a rejected replan tries again with the plan's own solver (when the replans use another)
+  if (!spec.solver.empty() && spec.solver != truth.solver.name) {
+    options.fallback_solver = truth.solver.name;
+  }
+  if (!spec.solver.empty()) {
+    const std::string solver = spec.solver;
+    options.customize = [solver](int index, PlanningProblem& p, PlannerOptions&) {
+      if (index > 0) p.solver.name = solver;
+    };
+  }
+  Replanner replanner(first, options);
+  ReplanResult r0 = replanner.initialize();
+  run.records.push_back({truth.t0, r0});
+  run.first = replanner.last_plan();
+  if (!r0.accepted) {
+    // the first plan's own result, for the report and the exit code
+    PlannerOptions o = options.planner;
+    run.first = plan(first, o);
+    return run;
+  }
+  run.ok = true;
+  // the replans, along the reference
+  const double arrival = replanner.arrival_time();
+  const ReplannerOptions defaults;
+  for (int k = 1;; ++k) {
+    const double t = truth.t0 + k / spec.rate;
+    const double splice = t + spec.latency;
+    if (!(splice + defaults.min_horizon < arrival)) break;
+    sense(t, replanner.reference().jet<0>(t).col(0));
+    const std::vector<Superellipsoid> obstacles = predicted(t);
+    run.records.push_back({t, replanner.update(splice, obstacles)});
+  }
+  run.reference = replanner.reference();
+  // the plan made once at t0 for the obstacles where they start
+  const bool any_moving = std::any_of(truth.obstacles.begin(), truth.obstacles.end(),
+                                      [](const Superellipsoid& o) { return o.moving(); });
+  if (any_moving) {
+    PlanningProblem frozen = truth;
+    for (Superellipsoid& o : frozen.obstacles) o = o.at(truth.t0);
+    const PlanResult fr = plan(frozen, scenario.planner);
+    if (fr.has_trajectory() && fr.trajectory.is_bspline()) {
+      run.has_frozen = true;
+      const FlatTrajectory& traj = fr.trajectory.bspline();
+      const int samples = 5000;
+      for (int i = 0; i <= samples; ++i) {
+        const double t = traj.t0() + traj.duration() * i / samples;
+        for (const Superellipsoid& o : truth.obstacles) {
+          const double d = signed_distance(nominal_surface(o.at(t)), traj.jet<0>(t).col(0));
+          if (d < run.frozen_clearance) {
+            run.frozen_clearance = d;
+            run.frozen_obstacle = o.name;
+            run.frozen_time = t;
+          }
+        }
+      }
+    }
+  }
+  return run;
+}
+
+std::string replans_csv(const ReplanRun& run) {
+  std::string out;
+  for (std::size_t i = 0; i < kReplanCsvColumns.size(); ++i) {
+    out += (i ? "," : "") + kReplanCsvColumns[i];
+  }
+  out += "\n";
+  for (const ReplanRecord& rec : run.records) {
+    const ReplanResult& r = rec.result;
+    const std::string status =
+        r.kept ? "kept" : (r.attempted ? to_string(r.status) : "not attempted");
+    out += format_number(rec.planned_at) + "," + format_number(r.time) + "," + status + "," +
+           (r.accepted ? "1" : "0") + "," + (r.kept ? "1" : "0") + "," + format_number(r.horizon) +
+           "," + std::to_string(r.iterations) + "," + format_number(r.solve_seconds) + "," +
+           format_number(r.wall_seconds) + "," + format_number(r.cost) + "," +
+           format_number(r.planned_clearance) + "," + std::to_string(r.known_obstacles) + "\n";
+  }
+  return out;
+}
+
+void write_replan_json(JsonWriter& j, const ReplanSpec& spec, const ReplanRun& run) {
+  int updates = 0, solved = 0, accepted = 0, rejected = 0, kept = 0;
+  for (const ReplanRecord& rec : run.records) {
+    const ReplanResult& r = rec.result;
+    if (r.index == 0) continue;
+    ++updates;
+    if (r.kept) ++kept;
+    if (r.attempted) {
+      ++solved;
+      (r.accepted ? accepted : rejected) += 1;
+    }
+  }
+  const std::vector<double> lat = solved_latencies(run);
+  j.begin_object();
+  j.key("rate").value(spec.rate);
+  j.key("horizon").value(spec.horizon);
+  j.key("solver").value(spec.solver);
+  j.key("sensing_radius").value(spec.sensing_radius);
+  j.key("latency").value(spec.latency);
+  j.key("updates").value(updates);
+  j.key("solved").value(solved);
+  j.key("accepted").value(accepted);
+  j.key("rejected").value(rejected);
+  j.key("kept").value(kept);
+  j.key("segments").value(static_cast<long long>(run.reference.segments().size()));
+  j.key("latency_p50_seconds").value(percentile(lat, 0.50));
+  j.key("latency_p95_seconds").value(percentile(lat, 0.95));
+  j.key("latency_p99_seconds").value(percentile(lat, 0.99));
+  j.key("latency_max_seconds").value(lat.empty() ? std::nan("") : lat.back());
+  j.key("sightings").begin_array();
+  for (const Sighting& s : run.sightings) {
+    j.begin_object();
+    j.key("obstacle").value(s.obstacle);
+    j.key("t").value(s.t);
+    j.end_object();
+  }
+  j.end_array();
+  j.key("frozen_plan");
+  if (run.has_frozen) {
+    j.begin_object();
+    j.key("clearance").value(run.frozen_clearance);
+    j.key("obstacle").value(run.frozen_obstacle);
+    j.key("t").value(run.frozen_time);
+    j.key("collides").value(run.frozen_clearance < 0.0);
+    j.end_object();
+  } else {
+    j.null();
+  }
+  j.end_object();
+}
+
+std::string replan_report_text(const ReplanSpec& spec, const ReplanRun& run) {
+  int solved = 0, accepted = 0, kept = 0;
+  for (const ReplanRecord& rec : run.records) {
+    if (rec.result.index == 0) continue;
+    solved += rec.result.attempted ? 1 : 0;
+    accepted += rec.result.accepted ? 1 : 0;
+    kept += rec.result.kept ? 1 : 0;
+  }
+  const std::vector<double> lat = solved_latencies(run);
+  char buffer[512];
+  std::snprintf(
+      buffer, sizeof buffer,
+      "  replanning    %d updates at %g Hz: %d solved, %d accepted, %d rejected, %d kept; "
+      "latency p50 %.2f ms, p99 %.2f ms, max %.2f ms\n",
+      static_cast<int>(run.records.size()) - 1, spec.rate, solved, accepted, solved - accepted,
+      kept, 1e3 * percentile(lat, 0.5), 1e3 * percentile(lat, 0.99),
+      lat.empty() ? std::nan("") : 1e3 * lat.back());
+  std::string out = buffer;
+  if (run.has_frozen) {
+    std::snprintf(buffer, sizeof buffer,
+                  "  single plan   planned once for the obstacles where they start: clearance "
+                  "%.3f m to %s at t = %.2f s%s\n",
+                  run.frozen_clearance, run.frozen_obstacle.c_str(), run.frozen_time,
+                  run.frozen_clearance < 0.0 ? " (collides)" : "");
+    out += buffer;
+  }
+  return out;
+}
+
+}  // namespace flatquad::cli
