@@ -32,6 +32,7 @@ plan:
   safety_margin: {value: 0.2, kind: distance}
   solver: {name: ipopt, tolerance: 1.0e-8, max_iterations: 500}
   verify: {points_per_interval: 100, refine: true, on_violation: fail}
+  screening: {obstacle_distance: 1.0, lift: true}   # the replans solve small NLPs (docs/replanning.md)
 track:
   controllers: [fb, ff, rfb, rff, fb_dob, ff_dob]
   gains: {x: [625, 500, 150, 20], y: [625, 500, 150, 20], z: [25, 10]}

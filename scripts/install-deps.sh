@@ -11,7 +11,7 @@ packages=(
   libsundials-dev                      # flatquad::cvode (SUNDIALS 6.4)
   libyaml-cpp-dev libcli11-dev libmuparser-dev   # the command-line tools
   libgtest-dev libbenchmark-dev        # tests and benchmarks
-  python3 python3-matplotlib           # figures
+  python3 python3-matplotlib python3-pil   # figures, the animated GIF (Pillow writer)
   clang libclang-rt-14-dev             # libFuzzer targets
   clang-format                         # the format check (scripts/check_format.sh)
 )

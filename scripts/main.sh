@@ -49,6 +49,20 @@ rm -rf "$out/paper-sim1-hover"
   -o "$out/paper-sim1-hover"
 cp "$out/paper-sim1/plan.csv" "$out/paper-sim1/plan.json" "$out/paper-sim1-hover/"
 
+# replanning in the loop (docs/replanning.md): a moving obstacle, and pop-up obstacles
+for scenario in moving-obstacle pop-up-obstacles; do
+  step="tracking $scenario (scenarios/$scenario.yaml) with replanning"
+  echo "== $step"
+  rm -rf "$out/$scenario"
+  "$bin/flatquad-track" "scenarios/$scenario.yaml" -o "$out/$scenario"
+done
+step="drawing the replanning figures and the animated flight"
+echo "== $step"
+"$python" scripts/plot_replanning.py "$out/moving-obstacle" -o "$out/figures/moving-obstacle" \
+  --gif --quiet
+"$python" scripts/plot_replanning.py "$out/pop-up-obstacles" -o "$out/figures/pop-up-obstacles" \
+  --quiet
+
 step="drawing the figures"
 echo "== $step"
 "$python" scripts/plot_figures.py --sim1 "$out/paper-sim1" --min-time "$out/paper-sim2-min-time" \
@@ -64,9 +78,14 @@ echo "  fig13_path_xy                     the path, the obstacles as the constra
 echo "                                    flown path's closest approach to an obstacle"
 echo "  fig14_min_time, fig15_min_effort  Simulation 2"
 echo "  fig16_path_3d                     3-D view"
+echo "  moving-obstacle/, pop-up-obstacles/  replanning: replan_path_xy (obstacle tracks, replanned"
+echo "                                    segments, flown paths), replan_latency; replan_flight.gif"
 echo "CSV and JSON:"
 for scenario in paper-sim1 paper-sim2-min-time paper-sim2-min-effort paper-sim1-hover; do
   echo "  $out/$scenario/: plan.csv, plan.json, track_{fb,ff,rfb,rff,fb_dob,ff_dob}.csv, summary.json"
+done
+for scenario in moving-obstacle pop-up-obstacles; do
+  echo "  $out/$scenario/: track_*.csv, replans.csv, replan_obstacles.csv, replan_segments.csv, summary.json"
 done
 echo
 "$python" scripts/plot_figures.py --table "$out/paper-sim1" "$out/paper-sim2-min-time" \

@@ -331,6 +331,17 @@ void write_problem_geometry(JsonWriter& j, const PlanningProblem& p) {
     j.key("center").numbers(vec3(ob.center));
     j.key("semi_axes").numbers(vec3(ob.semi_axes));
     j.key("exponents").numbers(vec3(ob.exponents));
+    if (ob.moving()) {
+      // a moving obstacle: `center` is where it is at the reference time (docs/scenario.md)
+      j.key("motion").begin_object();
+      if (ob.motion.kind == ObstacleMotionKind::kConstantVelocity) {
+        j.key("velocity").numbers(vec3(ob.motion.velocity));
+        j.key("reference_time").value(ob.motion.reference_time);
+      } else {
+        j.key("path").value(ob.motion.description);
+      }
+      j.end_object();
+    }
     j.end_object();
   }
   j.end_array();

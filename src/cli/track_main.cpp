@@ -269,6 +269,11 @@ int run(int argc, char** argv) {
     if (replanning) {
       cli::write_file_atomically((fs::path(out_dir) / "replans.csv").string(),
                                  cli::replans_csv(replan_run));
+      cli::write_file_atomically(
+          (fs::path(out_dir) / "replan_obstacles.csv").string(),
+          cli::replan_obstacles_csv(scenario, replan_run, scenario.track.simulation.output_rate));
+      cli::write_file_atomically((fs::path(out_dir) / "replan_segments.csv").string(),
+                                 cli::replan_segments_csv(replan_run));
     }
     const std::string summary_path = (fs::path(out_dir) / "summary.json").string();
     cli::write_file_atomically(

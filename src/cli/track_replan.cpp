@@ -74,12 +74,15 @@ ReplanRun run_replanning(const Scenario& scenario, const PlannerLog& log) {
   if (!spec.solver.empty() && spec.solver != truth.solver.name) {
     options.fallback_solver = truth.solver.name;
   }
-  if (!spec.solver.empty()) {
-    const std::string solver = spec.solver;
-    options.customize = [solver](int index, PlanningProblem& p, PlannerOptions&) {
-      if (index > 0) p.solver.name = solver;
-    };
-  }
+  // the replans: their solver, and one replan period per solve at most (a replan that cannot
+  // finish before the next one starts is rejected, the plan kept)
+  const std::string solver = spec.solver;
+  const double period = 1.0 / spec.rate;
+  options.customize = [solver, period](int index, PlanningProblem& p, PlannerOptions&) {
+    if (index == 0) return;
+    if (!solver.empty()) p.solver.name = solver;
+    p.solver.max_seconds = std::min(p.solver.max_seconds, period);
+  };
   Replanner replanner(first, options);
   ReplanResult r0 = replanner.initialize();
   run.records.push_back({truth.t0, r0});
@@ -145,6 +148,40 @@ std::string replans_csv(const ReplanRun& run) {
            "," + std::to_string(r.iterations) + "," + format_number(r.solve_seconds) + "," +
            format_number(r.wall_seconds) + "," + format_number(r.cost) + "," +
            format_number(r.planned_clearance) + "," + std::to_string(r.known_obstacles) + "\n";
+  }
+  return out;
+}
+
+std::string replan_obstacles_csv(const Scenario& scenario, const ReplanRun& run, double rate) {
+  std::string out = "t,obstacle,x,y,z,known\n";
+  if (run.reference.empty()) return out;
+  const double t0 = run.reference.t0(), tf = run.reference.tf();
+  const int n = static_cast<int>(std::ceil((tf - t0) * rate));
+  for (int k = 0; k <= n; ++k) {
+    const double t = std::min(tf, t0 + k / rate);
+    for (const Superellipsoid& ob : scenario.problem.obstacles) {
+      bool known = false;
+      for (const Sighting& s : run.sightings) known = known || (s.obstacle == ob.name && s.t <= t);
+      const Eigen::Vector3d c = ob.center_at(t);
+      out += format_number(t) + "," + ob.name + "," + format_number(c[0]) + "," +
+             format_number(c[1]) + "," + format_number(c[2]) + "," + (known ? "1" : "0") + "\n";
+    }
+  }
+  return out;
+}
+
+std::string replan_segments_csv(const ReplanRun& run) {
+  std::string out = "segment,splice_t,t,x,y,z\n";
+  const auto& segments = run.reference.segments();
+  for (std::size_t k = 0; k < segments.size(); ++k) {
+    const FlatTrajectory& traj = segments[k].trajectory;
+    const double begin = segments[k].begin;
+    for (int i = 0; i <= 50; ++i) {
+      const double t = begin + (traj.tf() - begin) * i / 50;
+      const Eigen::Vector3d p = traj.jet<0>(t).col(0);
+      out += std::to_string(k) + "," + format_number(begin) + "," + format_number(t) + "," +
+             format_number(p[0]) + "," + format_number(p[1]) + "," + format_number(p[2]) + "\n";
+    }
   }
   return out;
 }

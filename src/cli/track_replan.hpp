@@ -65,6 +65,14 @@ inline const std::vector<std::string> kReplanCsvColumns{"t",
                                                         "planned_clearance",
                                                         "known_obstacles"};
 
+/// replan_obstacles.csv: every obstacle's true centre at `rate` samples per second over
+/// [t0, tf], and whether the planner knew it then (columns t, obstacle, x, y, z, known).
+std::string replan_obstacles_csv(const Scenario& scenario, const ReplanRun& run, double rate);
+
+/// replan_segments.csv: every accepted plan's path from its splice time to its end, 50 samples
+/// each (columns segment, splice_t, t, x, y, z).
+std::string replan_segments_csv(const ReplanRun& run);
+
 /// summary.json's "replan" object.
 void write_replan_json(JsonWriter& j, const ReplanSpec& spec, const ReplanRun& run);
 

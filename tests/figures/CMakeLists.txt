@@ -21,3 +21,14 @@ if(TARGET flatquad-plan AND TARGET flatquad-track)
   # About 15 s, most of it matplotlib drawing every figure twice (PNG and SVG).
   set_tests_properties(figures_render PROPERTIES LABELS slow TIMEOUT 600)
 endif()
+
+if(TARGET flatquad-track)
+  # scripts/plot_replanning.py and the animated GIF on a real replanning run (about 20 s)
+  add_test(NAME figures_replanning
+    COMMAND ${FLATQUAD_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_replanning_figures.py
+      --track $<TARGET_FILE:flatquad-track>
+      --scenario ${PROJECT_SOURCE_DIR}/scenarios/moving-obstacle.yaml
+      --script ${PROJECT_SOURCE_DIR}/scripts/plot_replanning.py
+      --work ${CMAKE_CURRENT_BINARY_DIR}/figures_replanning)
+  set_tests_properties(figures_replanning PROPERTIES LABELS slow TIMEOUT 600)
+endif()
