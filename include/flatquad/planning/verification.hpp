@@ -53,7 +53,7 @@ struct DenseObstacle {
     if (moving == nullptr) return p;
     return p - (moving->center_at(t) - level_set.surface().center);
   }
-  double value(const FlatJet& J, double t) const {
+  double value(const FlatJet& J, double t = 0.0) const {  // t [s]: only a moving one reads it
     double h = 0.0;
     if (moving == nullptr) {
       h = level_set(J(0, 0), J(1, 0), J(2, 0));
