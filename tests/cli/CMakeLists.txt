@@ -19,7 +19,8 @@ if(TARGET flatquad-plan AND TARGET flatquad-track)
 
   flatquad_add_test(test_cli_io LABEL fast SOURCES test_cli_io.cpp LIBS flatquad_cli_io)
 
-  flatquad_add_test(test_replanning_cli LABEL fast SOURCES test_replanning_cli.cpp LIBS yaml-cpp)
+  # replans and simulates for real (seconds; minutes under the sanitizers): slow
+  flatquad_add_test(test_replanning_cli LABEL slow SOURCES test_replanning_cli.cpp LIBS yaml-cpp)
   target_compile_definitions(test_replanning_cli PRIVATE ${cli_exes})
   add_dependencies(test_replanning_cli flatquad-plan flatquad-track)
   target_compile_definitions(test_cli_io PRIVATE ${cli_exes})

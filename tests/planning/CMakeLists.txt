@@ -22,5 +22,6 @@ if(TARGET flatquad_compiled)
     LIBS flatquad_compiled)
 endif()
 if(TARGET flatquad_compiled)
-  flatquad_add_test(test_replanner LABEL fast SOURCES test_replanner.cpp LIBS flatquad_compiled)
+  # ~100 plans (seconds; minutes under the sanitizers): slow
+  flatquad_add_test(test_replanner LABEL slow SOURCES test_replanner.cpp LIBS flatquad_compiled)
 endif()
