@@ -9,7 +9,7 @@ packages=(
   coinor-libipopt-dev                  # flatquad::ipopt (Ipopt 3.11 with MUMPS)
   libnlopt-cxx-dev                     # flatquad::nlopt
   libsundials-dev                      # flatquad::cvode (SUNDIALS 6.4)
-  libyaml-cpp-dev libcli11-dev libmuparser-dev   # the command-line tools
+  libyaml-cpp-dev libcli11-dev libmuparser-dev nlohmann-json3-dev   # the command-line tools
   libgtest-dev libbenchmark-dev        # tests and benchmarks
   python3 python3-matplotlib           # figures
   clang libclang-rt-14-dev             # libFuzzer targets

@@ -7,6 +7,7 @@
 #
 #   scripts/main.sh            everything, outputs under out/
 #   FLATQUAD_OUT=DIR ...       another output directory
+#   FLATQUAD_BIN=DIR ...       use the tools already built in DIR (no install, no build)
 #
 # Exits non-zero as soon as a step fails (a plan that does not verify, a tracking run that fails,
 # a figure that cannot be drawn), naming the step.
@@ -14,11 +15,13 @@ set -Eeuo pipefail  # -E: the ERR trap also fires inside functions
 cd "$(dirname "$0")/.."
 jobs=$(nproc 2>/dev/null || echo 2)
 
-scripts/install-deps.sh
-cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release
-cmake --build build/release -j "$jobs" --target flatquad-plan flatquad-track
+if [[ -z "${FLATQUAD_BIN:-}" ]]; then
+  scripts/install-deps.sh
+  cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release
+  cmake --build build/release -j "$jobs" --target flatquad-plan flatquad-track
+fi
 
-bin=build/release/src/cli
+bin=${FLATQUAD_BIN:-build/release/src/cli}
 out=${FLATQUAD_OUT:-out}
 python=/usr/bin/python3  # Debian's, with python3-matplotlib (scripts/install-deps.sh)
 step=""

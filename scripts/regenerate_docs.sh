@@ -6,6 +6,7 @@
 #
 #   scripts/regenerate_docs.sh            everything
 #   scripts/regenerate_docs.sh --check    compare instead of rewriting (exit 1 when stale)
+#   FLATQUAD_OUT=DIR, FLATQUAD_BIN=DIR     output directory, prebuilt tools (as scripts/main.sh)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode=--write
@@ -15,8 +16,9 @@ out=${FLATQUAD_OUT:-out}
 if [[ "${FLATQUAD_REUSE_OUT:-0}" != "1" || ! -f "$out/paper-sim1/summary.json" ]]; then
   FLATQUAD_OUT="$out" scripts/main.sh > /dev/null
 fi
-track=build/release/src/cli/flatquad-track
-plan=build/release/src/cli/flatquad-plan
+bin=${FLATQUAD_BIN:-build/release/src/cli}
+track=$bin/flatquad-track
+plan=$bin/flatquad-plan
 # the nominal plant, and Simulation 2's worst case sampled at 500 Hz (zero-order hold)
 mkdir -p "$out/nominal-tracking" "$out/repro"
 "$plan" scenarios/nominal-tracking.yaml -o "$out/nominal-tracking/plan.csv" \
@@ -31,5 +33,5 @@ sed 's/control_rate: continuous/control_rate: 500/' scenarios/paper-sim2-min-tim
   --plan "$out/paper-sim2-min-time/plan.json" -o "$out/observer-sweep/paper-sim2-min-time.json"
 "$python" scripts/observer_sweep.py --track "$track" --scenario scenarios/paper-sim1-hover.yaml \
   --plan "$out/paper-sim1/plan.json" -o "$out/observer-sweep/paper-sim1-hover.json"
-"$python" scripts/report_tables.py "$mode" docs/controllers.md docs/reproduction.md
+"$python" scripts/report_tables.py "$mode" --out "$out" docs/controllers.md docs/reproduction.md
 echo "regenerate_docs: tables ${mode#--}ed"

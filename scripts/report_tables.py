@@ -10,7 +10,11 @@ A generated table sits between two markers in a Markdown file:
 KIND ARGS say what to draw it from (paths relative to the repository's root):
 
   tracking DIR        one row per controller from DIR/summary.json (flatquad-track's summary)
+  planning DIR,DIR..  one row per plan from each DIR/plan.json (flatquad-plan's summary)
   sweep FILE          the observer bandwidth table from scripts/observer_sweep.py's JSON
+
+Paths that start with out/ name the main job's output directory: --out DIR reads them from DIR
+instead (FLATQUAD_OUT of scripts/main.sh).
 
   scripts/report_tables.py --write docs/controllers.md docs/reproduction.md   # regenerate
   scripts/report_tables.py --check docs/controllers.md docs/reproduction.md   # compare
@@ -47,8 +51,17 @@ def number(v, digits=3):
     return f"{v:.{digits}g}"
 
 
+OUT = "out"
+
+
+def resolve(path):
+    if path == "out" or path.startswith("out/"):
+        path = OUT + path[3:]
+    return os.path.join(ROOT, path)
+
+
 def load_json(path):
-    full = os.path.join(ROOT, path)
+    full = resolve(path)
     try:
         with open(full, encoding="utf-8") as f:
             return json.load(f)
@@ -71,6 +84,24 @@ def table_tracking(directory):
                     f"{number(m['max_error_3d'])} | {number(m['rms_velocity_error'])} | "
                     f"{number(u[0])} | {number(u[1])}, {number(u[2])} | {number(clearance)} | "
                     f"{c['status']} |")
+    return "\n".join(rows) + "\n"
+
+
+def table_planning(directories):
+    rows = ["| scenario | cost | status | objective | horizon [s] | free variables | rows at the end | "
+            "solves, iterations | KKT solver | planned clearance [m] |",
+            "|---|---|---|---|---|---|---|---|---|---|"]
+    for directory in directories.split(","):
+        s = load_json(os.path.join(directory, "plan.json"))
+        solver = s["solver"]
+        v = s["verification"]
+        kkt = solver.get("linear_solver", "-")
+        rows.append(f"| {os.path.basename(directory.rstrip('/'))} | {s['cost']} | {s['status']} | "
+                    f"{number(s['objective'], 6)} | {number(s['horizon'], 6)} | "
+                    f"{s['num_variables']} | {s['num_constraints']} | "
+                    f"{solver['solves']}, {solver['total_iterations']} | {solver['name']}"
+                    f"{' (' + kkt + ')' if solver['name'] == 'ipopt' else ''} | "
+                    f"{number(v.get('min_obstacle_clearance'))} |")
     return "\n".join(rows) + "\n"
 
 
@@ -100,7 +131,7 @@ def table_sweep(path):
     return "\n".join(rows) + "\n"
 
 
-KINDS = {"tracking": table_tracking, "sweep": table_sweep}
+KINDS = {"tracking": table_tracking, "planning": table_planning, "sweep": table_sweep}
 
 
 def generate(spec):
@@ -138,8 +169,11 @@ def main(argv=None):
     mode.add_argument("--write", action="store_true", help="regenerate the tables in place")
     mode.add_argument("--check", action="store_true", help="compare the tables, change nothing")
     p.add_argument("--rtol", type=float, default=0.02)
+    p.add_argument("--out", default="out", help="the main job's output directory (default out)")
     p.add_argument("files", nargs="+")
     args = p.parse_args(argv)
+    global OUT
+    OUT = args.out.rstrip("/") or "/"
     failed = False
     try:
         for path in args.files:

@@ -8,9 +8,11 @@
 #   heaviest code compiles in parallel. Tests link one or the other.
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
 
 add_library(flatquad_cli_io STATIC
   atomic_file.cpp
+  json_output.cpp
   number_format.cpp
   plan_io.cpp
   scenario_loader.cpp
@@ -26,7 +28,7 @@ foreach(component cvode muparser ipopt nlopt)
   endif()
 endforeach()
 target_link_libraries(flatquad_cli_io
-  PUBLIC flatquad::flatquad flatquad::muparser flatquad::cvode yaml-cpp
+  PUBLIC flatquad::flatquad flatquad::muparser flatquad::cvode yaml-cpp nlohmann_json::nlohmann_json
   PRIVATE flatquad_warnings)
 set_target_properties(flatquad_cli_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

@@ -34,6 +34,7 @@
 #include "campaign_runner.hpp"
 #include "campaign_summary.hpp"
 #include "cli_common.hpp"
+#include "command_line.hpp"
 #include "number_format.hpp"
 #include "yaml_view.hpp"
 
@@ -244,13 +245,7 @@ int run_campaign(int argc, char** argv) {
   app.add_flag("-q,--quiet", quiet, "print nothing but errors and warnings");
   app.add_flag("--no-plots", no_plots, "do not draw DIR/plots/");
   app.footer("Also: flatquad-campaign merge DIR... -o DIR (joins the shards of one campaign)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    cli::print_error(std::string("command line: ") + e.what() + " (see flatquad-campaign --help)");
-    return cli::kExitBadInput;
-  }
+  if (const auto code = cli::parse_command_line(app, argc, argv, "flatquad-campaign")) return *code;
 
   cp::CampaignSpec spec;
   long long shard_index = 0, shard_count = 1;
@@ -432,14 +427,8 @@ int run_merge(int argc, char** argv) {
   app.add_option("-o,--output", out_dir, "merged output directory")->required();
   app.add_flag("-q,--quiet", quiet, "print nothing but errors and warnings");
   app.add_flag("--no-plots", no_plots, "do not draw DIR/plots/");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    cli::print_error(std::string("command line: ") + e.what() +
-                     " (see flatquad-campaign merge --help)");
-    return cli::kExitBadInput;
-  }
+  if (const auto code = cli::parse_command_line(app, argc, argv, "flatquad-campaign merge"))
+    return *code;
   cp::MergedCampaign merged;
   try {
     std::error_code ec;

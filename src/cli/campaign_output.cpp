@@ -11,6 +11,7 @@
 
 #include "flatquad/core/error.hpp"
 #include "input_error.hpp"
+#include "json_output.hpp"
 #include "number_format.hpp"
 #include "yaml_view.hpp"
 
@@ -165,19 +166,16 @@ void shard_range(long long runs, long long index, long long count, long long* fi
 }
 
 std::string state_json(const CampaignState& s) {
-  JsonWriter j;
-  j.begin_object();
-  j.key("format").value("flatquad-campaign-state");
-  j.key("version").value(1);
-  j.key("hash").value(s.hash);
-  j.key("runs").value(s.runs);
-  j.key("shard").value(std::to_string(s.shard_index) + "/" + std::to_string(s.shard_count));
-  j.key("first_run").value(s.first_run);
-  j.key("end_run").value(s.end_run);
-  j.key("runs_done").value(s.runs_done);
-  j.key("status").value(s.status);
-  j.end_object();
-  return j.str();
+  const Json j = {{"format", "flatquad-campaign-state"},
+                  {"version", 1},
+                  {"hash", s.hash},
+                  {"runs", s.runs},
+                  {"shard", std::to_string(s.shard_index) + "/" + std::to_string(s.shard_count)},
+                  {"first_run", s.first_run},
+                  {"end_run", s.end_run},
+                  {"runs_done", s.runs_done},
+                  {"status", s.status}};
+  return json_text(j);
 }
 
 CampaignState read_state(const std::string& path) {

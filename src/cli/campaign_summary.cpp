@@ -7,10 +7,10 @@
 #include <cstdio>
 #include <limits>
 #include <map>
-#include <numeric>
 
 #include "campaign_runner.hpp"
 #include "campaign_stats.hpp"
+#include "json_output.hpp"
 #include "number_format.hpp"
 
 namespace flatquad::cli::campaign {
@@ -44,57 +44,62 @@ double number(const std::string& s) {
   return v;
 }
 
-void write_distribution(JsonWriter& j, const std::string& key, const std::vector<double>& values) {
+void add_distribution(Json& j, const std::string& key, const std::vector<double>& values) {
   const Distribution1D d = describe(values);
-  j.key(key).begin_object();
-  j.key("count").value(static_cast<long long>(d.count));
-  j.key("mean").value(d.mean);
-  j.key("std").value(d.std);
-  j.key("min").value(d.min);
-  j.key("p50").value(d.p50);
-  j.key("p90").value(d.p90);
-  j.key("p95").value(d.p95);
-  j.key("p99").value(d.p99);
-  j.key("max").value(d.max);
-  j.key("cvar95").value(d.cvar95);
-  j.end_object();
+  j[key] = {{"count", static_cast<long long>(d.count)},
+            {"mean", d.mean},
+            {"std", d.std},
+            {"min", d.min},
+            {"p50", d.p50},
+            {"p90", d.p90},
+            {"p95", d.p95},
+            {"p99", d.p99},
+            {"max", d.max},
+            {"cvar95", d.cvar95}};
 }
 
-void write_proportion(JsonWriter& j, long long k, long long n) {
-  j.key("count").value(k);
-  j.key("rate").value(n > 0 ? static_cast<double>(k) / static_cast<double>(n) : kNaN);
+void add_proportion(Json& j, long long k, long long n) {
+  j["count"] = k;
+  j["rate"] = n > 0 ? static_cast<double>(k) / static_cast<double>(n) : kNaN;
   const Interval w = wilson95(k, n);
-  j.key("wilson95").numbers({w.lo, w.hi});
+  j["wilson95"] = json_numbers({w.lo, w.hi});
+}
+
+Json proportion_json(long long k, long long n) {
+  Json j = Json::object();
+  add_proportion(j, k, n);
+  return j;
 }
 
 // {"count", "rate", "wilson95", "by_cause": [{"cause", "count", "rate", "wilson95"}]}: the
 // failures among `n` trials, by cause (sorted by name).
-void write_failures(JsonWriter& j, const std::string& key,
-                    const std::map<std::string, long long>& causes, long long n) {
-  long long total = 0;
-  for (const auto& [cause, count] : causes) total += count;
-  j.key(key).begin_object();
-  write_proportion(j, total, n);
-  j.key("by_cause").begin_array();
-  for (const auto& [cause, count] : causes) {
-    j.begin_object();
-    j.key("cause").value(cause);
-    write_proportion(j, count, n);
-    j.end_object();
-  }
-  j.end_array();
-  j.end_object();
+long long total(const std::map<std::string, long long>& causes) {
+  long long n = 0;
+  for (const auto& [cause, count] : causes) n += count;
+  return n;
 }
 
-void write_paired(JsonWriter& j, const PairedComparison& c) {
-  j.key("pairs").value(static_cast<long long>(c.pairs));
-  j.key("mean_difference").value(c.mean_difference);
-  j.key("std_difference").value(c.std_difference);
-  j.key("ci95").numbers({c.ci95.lo, c.ci95.hi});
-  j.key("a_lower").begin_object();
-  write_proportion(j, static_cast<long long>(c.a_lower), static_cast<long long>(c.pairs));
-  j.end_object();
-  j.key("ties").value(static_cast<long long>(c.ties));
+void add_failures(Json& j, const std::string& key, const std::map<std::string, long long>& causes,
+                  long long n) {
+  Json failures = proportion_json(total(causes), n);
+  Json by_cause = Json::array();
+  for (const auto& [cause, count] : causes) {
+    Json c = {{"cause", cause}};
+    add_proportion(c, count, n);
+    by_cause.push_back(std::move(c));
+  }
+  failures["by_cause"] = std::move(by_cause);
+  j[key] = std::move(failures);
+}
+
+void add_paired(Json& j, const PairedComparison& c) {
+  j["pairs"] = static_cast<long long>(c.pairs);
+  j["mean_difference"] = c.mean_difference;
+  j["std_difference"] = c.std_difference;
+  j["ci95"] = json_numbers({c.ci95.lo, c.ci95.hi});
+  j["a_lower"] =
+      proportion_json(static_cast<long long>(c.a_lower), static_cast<long long>(c.pairs));
+  j["ties"] = static_cast<long long>(c.ties);
 }
 
 // What summary_json and summary_text share: the rows grouped per controller and solver.
@@ -208,10 +213,10 @@ void common_rows(const std::vector<long long>& a_rows, const std::vector<long lo
 // For every pair of groups (a before b in their order), the paired comparison of the column
 // `<name><suffix>` over the rows both count as good; `extra` adds keys after a, b and metric.
 template <class Group, class Extra>
-void write_pairwise(JsonWriter& j, const std::string& key, const std::vector<Group>& groups,
-                    const CsvTable& table, const Columns& col, const std::string& suffix,
-                    const std::string& metric, Extra extra) {
-  j.key(key).begin_array();
+void add_pairwise(Json& j, const std::string& key, const std::vector<Group>& groups,
+                  const CsvTable& table, const Columns& col, const std::string& suffix,
+                  const std::string& metric, Extra extra) {
+  Json pairs = Json::array();
   for (std::size_t a = 0; a < groups.size(); ++a) {
     for (std::size_t b = a + 1; b < groups.size(); ++b) {
       const Group& ga = groups[a];
@@ -219,16 +224,13 @@ void write_pairwise(JsonWriter& j, const std::string& key, const std::vector<Gro
       std::vector<double> va, vb;
       common_rows(ga.good_rows, gb.good_rows, table, col.at(ga.name + suffix),
                   col.at(gb.name + suffix), &va, &vb);
-      j.begin_object();
-      j.key("a").value(ga.name);
-      j.key("b").value(gb.name);
-      j.key("metric").value(metric);
-      extra(j, ga, gb, va.size());
-      write_paired(j, compare_paired(va, vb));
-      j.end_object();
+      Json pair = {{"a", ga.name}, {"b", gb.name}, {"metric", metric}};
+      extra(pair, ga, gb, va.size());
+      add_paired(pair, compare_paired(va, vb));
+      pairs.push_back(std::move(pair));
     }
   }
-  j.end_array();
+  j[key] = std::move(pairs);
 }
 
 std::string cell(double v) {
@@ -244,89 +246,73 @@ std::string summary_json(const CampaignSpec& spec, const CsvTable& table,
                          const std::string& shard) {
   const Groups g = group(spec, table);
   const Columns col(table);
-  JsonWriter j;
-  j.begin_object();
-  j.key("format").value("flatquad-campaign-summary");
-  j.key("version").value(1);
-  j.key("campaign").value(spec.name);
-  j.key("hash").value(spec.hash);
-  j.key("tool_version").value(tool_version());
-  j.key("mode").value(to_string(spec.mode));
-  j.key("seed").value(std::to_string(spec.seed));
-  j.key("campaign_runs").value(spec.runs);
-  if (!shard.empty()) j.key("shard").value(shard);
-  j.key("runs").value(g.rows);
-  j.key("definitions").begin_object();
-  j.key("std").value("sample standard deviation (divisor n - 1)");
-  j.key("quantiles")
-      .value(
-          "linear interpolation between order statistics (type 7, numpy's "
-          "default): h = (n - 1) p");
-  j.key("cvar95").value(
-      "mean of the worst 5 % of the probability mass (upper tail, fractional "
-      "weight at its boundary)");
-  j.key("wilson95").value("Wilson score interval at 95 %, z = 1.959963984540054");
-  j.key("ci95").value("mean of the paired differences +- z s / sqrt(n) (normal approximation)");
-  j.key("statistics_over")
-      .value(
-          "error and cost statistics are over the runs that succeeded; "
-          "failures are counted apart");
-  j.end_object();
-  j.key("valid_runs").value(g.valid);
-  write_failures(j, "invalid_runs", g.invalid, g.rows);
+  Json j = {{"format", "flatquad-campaign-summary"},
+            {"version", 1},
+            {"campaign", spec.name},
+            {"hash", spec.hash},
+            {"tool_version", tool_version()},
+            {"mode", to_string(spec.mode)},
+            {"seed", std::to_string(spec.seed)},
+            {"campaign_runs", spec.runs}};
+  if (!shard.empty()) j["shard"] = shard;
+  j["runs"] = g.rows;
+  j["definitions"] = {
+      {"std", "sample standard deviation (divisor n - 1)"},
+      {"quantiles",
+       "linear interpolation between order statistics (type 7, numpy's default): h = (n - 1) p"},
+      {"cvar95",
+       "mean of the worst 5 % of the probability mass (upper tail, fractional weight at its "
+       "boundary)"},
+      {"wilson95", "Wilson score interval at 95 %, z = 1.959963984540054"},
+      {"ci95", "mean of the paired differences +- z s / sqrt(n) (normal approximation)"},
+      {"statistics_over",
+       "error and cost statistics are over the runs that succeeded; failures are counted apart"}};
+  j["valid_runs"] = g.valid;
+  add_failures(j, "invalid_runs", g.invalid, g.rows);
 
   if (spec.plans()) {
-    j.key("planner").begin_array();
+    Json planner = Json::array();
     for (const auto& s : g.solvers) {
-      j.begin_object();
-      j.key("solver").value(s.name);
-      j.key("runs").value(s.runs);
-      j.key("verified").begin_object();
-      write_proportion(j, s.verified, s.runs);
-      j.end_object();
-      write_failures(j, "failures", s.failures, s.runs);
-      write_distribution(j, "cost", s.cost);
-      write_distribution(j, "horizon", s.horizon);
-      write_distribution(j, "iterations", s.iterations);
-      write_distribution(j, "solves", s.solves);
-      write_distribution(j, "min_clearance", s.clearance);
-      write_distribution(j, "plan_seconds", s.seconds);
-      j.end_object();
+      Json p = {
+          {"solver", s.name}, {"runs", s.runs}, {"verified", proportion_json(s.verified, s.runs)}};
+      add_failures(p, "failures", s.failures, s.runs);
+      add_distribution(p, "cost", s.cost);
+      add_distribution(p, "horizon", s.horizon);
+      add_distribution(p, "iterations", s.iterations);
+      add_distribution(p, "solves", s.solves);
+      add_distribution(p, "min_clearance", s.clearance);
+      add_distribution(p, "plan_seconds", s.seconds);
+      planner.push_back(std::move(p));
     }
-    j.end_array();
-    write_pairwise(
-        j, "planner_comparisons", g.solvers, table, col, ".cost", "cost",
-        [](JsonWriter& w, const Groups::Solver& a, const Groups::Solver& b, std::size_t both) {
-          w.key("both_verified").value(static_cast<long long>(both));
-          w.key("only_a_verified").value(a.verified - static_cast<long long>(both));
-          w.key("only_b_verified").value(b.verified - static_cast<long long>(both));
-        });
+    j["planner"] = std::move(planner);
+    add_pairwise(j, "planner_comparisons", g.solvers, table, col, ".cost", "cost",
+                 [](Json& w, const Groups::Solver& a, const Groups::Solver& b, std::size_t both) {
+                   w["both_verified"] = static_cast<long long>(both);
+                   w["only_a_verified"] = a.verified - static_cast<long long>(both);
+                   w["only_b_verified"] = b.verified - static_cast<long long>(both);
+                 });
   }
 
   if (spec.tracks()) {
-    j.key("controllers").begin_array();
+    Json controllers = Json::array();
     for (const auto& c : g.controllers) {
-      j.begin_object();
-      j.key("name").value(c.name);
-      j.key("runs").value(c.runs);
-      j.key("completed").value(static_cast<long long>(c.good_rows.size()));
-      j.key("ok").value(c.runs -
-                        std::accumulate(c.failures.begin(), c.failures.end(), 0LL,
-                                        [](long long s, const auto& f) { return s + f.second; }));
-      write_failures(j, "failures", c.failures, c.runs);
-      write_distribution(j, "rms_error_3d", c.rms);
-      write_distribution(j, "max_error_3d", c.max);
-      write_distribution(j, "min_clearance", c.clearance);
-      j.end_object();
+      const long long failed = total(c.failures);
+      Json e = {{"name", c.name},
+                {"runs", c.runs},
+                {"completed", static_cast<long long>(c.good_rows.size())},
+                {"ok", c.runs - failed}};
+      add_failures(e, "failures", c.failures, c.runs);
+      add_distribution(e, "rms_error_3d", c.rms);
+      add_distribution(e, "max_error_3d", c.max);
+      add_distribution(e, "min_clearance", c.clearance);
+      controllers.push_back(std::move(e));
     }
-    j.end_array();
-    write_pairwise(
-        j, "comparisons", g.controllers, table, col, ".rms_3d", "rms_error_3d",
-        [](JsonWriter&, const Groups::Controller&, const Groups::Controller&, std::size_t) {});
+    j["controllers"] = std::move(controllers);
+    add_pairwise(j, "comparisons", g.controllers, table, col, ".rms_3d", "rms_error_3d",
+                 [](Json&, const Groups::Controller&, const Groups::Controller&, std::size_t) {});
   }
-  write_distribution(j, "run_seconds", g.run_seconds);
-  j.end_object();
-  return j.str();
+  add_distribution(j, "run_seconds", g.run_seconds);
+  return json_text(j);
 }
 
 std::string summary_text(const CampaignSpec& spec, const CsvTable& table) {
@@ -343,9 +329,14 @@ std::string summary_text(const CampaignSpec& spec, const CsvTable& table) {
   }
   for (const auto& c : g.controllers) {
     const Distribution1D rms = describe(c.rms);
-    out += "  " + c.name + ": ok " + std::to_string(c.good_rows.size()) + "/" +
-           std::to_string(c.runs) + ", rms 3-D error mean " + cell(rms.mean) + " m, p95 " +
-           cell(rms.p95) + " m, CVaR95 " + cell(rms.cvar95) + " m\n";
+    const long long failed = total(c.failures);
+    const long long completed = static_cast<long long>(c.good_rows.size());
+    // ok: neither failed nor collided; the statistics are over every completed run
+    out += "  " + c.name + ": ok " + std::to_string(c.runs - failed) + "/" +
+           std::to_string(c.runs) +
+           (completed != c.runs - failed ? " (" + std::to_string(completed) + " completed)" : "") +
+           ", rms 3-D error mean " + cell(rms.mean) + " m, p95 " + cell(rms.p95) + " m, CVaR95 " +
+           cell(rms.cvar95) + " m\n";
   }
   return out;
 }

@@ -292,152 +292,109 @@ namespace {
 
 std::vector<double> to_std(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
 
-void write_violation(JsonWriter& j, const ConstraintViolation& v) {
-  j.begin_object();
-  j.key("constraint").value(v.constraint);
-  j.key("time").value(v.time);
-  j.key("violation").value(v.violation);
-  j.key("depth").value(v.depth);
-  j.end_object();
+Json violation_json(const ConstraintViolation& v) {
+  return {{"constraint", v.constraint},
+          {"time", v.time},
+          {"violation", v.violation},
+          {"depth", v.depth}};
 }
 
 // The initial collocation grid, obstacles, safety margin and bounds of the problem, so that a plot
 // can draw the problem as the constraints see it (scripts/plot_figures.py). Angles in radians;
 // null where unbounded.
-void write_problem_geometry(JsonWriter& j, const PlanningProblem& p) {
-  auto vec3 = [](const Eigen::Vector3d& v) { return std::vector<double>{v[0], v[1], v[2]}; };
-  auto interval = [&j](const char* name, const Interval& a) {
-    j.key(name).begin_object();
-    j.key("min").value(a.min);
-    j.key("max").value(a.max);
-    j.end_object();
+void add_problem_geometry(Json& j, const PlanningProblem& p) {
+  auto vec3 = [](const Eigen::Vector3d& v) { return json_numbers({v[0], v[1], v[2]}); };
+  auto interval = [](const Interval& a) { return Json{{"min", a.min}, {"max", a.max}}; };
+  auto pair = [](const Interval& a, const Interval& b) {
+    return Json{{"min", json_numbers({a.min, b.min})}, {"max", json_numbers({a.max, b.max})}};
   };
-  auto pair = [&j](const char* name, const Interval& a, const Interval& b) {
-    j.key(name).begin_object();
-    j.key("min").numbers({a.min, b.min});
-    j.key("max").numbers({a.max, b.max});
-    j.end_object();
-  };
-  j.key("collocation").begin_object();  // the grid before refinement added points
-  j.key("points").value(p.collocation.points);
   const bool uniform = p.collocation.nodes == NodeDistribution::kUniform;
-  j.key("nodes").value(uniform ? "uniform" : "chebyshev_gauss_lobatto");
-  j.end_object();
-  j.key("obstacles").begin_array();
+  // the grid before refinement added points
+  j["collocation"] = {{"points", p.collocation.points},
+                      {"nodes", uniform ? "uniform" : "chebyshev_gauss_lobatto"}};
+  Json& obstacles = j["obstacles"] = Json::array();
   for (std::size_t k = 0; k < p.obstacles.size(); ++k) {
     const Superellipsoid& ob = p.obstacles[k];
-    j.begin_object();
-    j.key("name").value(ob.name.empty() ? "obstacle " + std::to_string(k + 1) : ob.name);
-    j.key("center").numbers(vec3(ob.center));
-    j.key("semi_axes").numbers(vec3(ob.semi_axes));
-    j.key("exponents").numbers(vec3(ob.exponents));
-    j.end_object();
+    obstacles.push_back({{"name", ob.name.empty() ? "obstacle " + std::to_string(k + 1) : ob.name},
+                         {"center", vec3(ob.center)},
+                         {"semi_axes", vec3(ob.semi_axes)},
+                         {"exponents", vec3(ob.exponents)}});
   }
-  j.end_array();
-  j.key("safety_margin").begin_object();
-  j.key("value").value(p.safety_margin.value);
-  j.key("kind").value(p.safety_margin.kind == SafetyMarginKind::kDistance ? "distance"
-                                                                          : "level_set");
-  j.end_object();
+  j["safety_margin"] = {
+      {"value", p.safety_margin.value},
+      {"kind", p.safety_margin.kind == SafetyMarginKind::kDistance ? "distance" : "level_set"}};
   const BoundsSpec& b = p.bounds;
-  j.key("bounds").begin_object();
-  j.key("position").begin_object();
-  j.key("min").numbers(vec3(b.position_min));
-  j.key("max").numbers(vec3(b.position_max));
-  j.end_object();
-  pair("attitude", b.pitch, b.roll);
-  pair("rates", b.pitch_rate, b.roll_rate);
-  interval("thrust", b.thrust);
-  pair("torques", b.pitch_torque, b.roll_torque);
-  j.key("speed").begin_object();
-  j.key("max").value(b.max_speed);
-  j.end_object();
-  j.key("min_lift_acceleration").value(b.min_lift_acceleration);
-  j.end_object();
+  j["bounds"] = {{"position", {{"min", vec3(b.position_min)}, {"max", vec3(b.position_max)}}},
+                 {"attitude", pair(b.pitch, b.roll)},
+                 {"rates", pair(b.pitch_rate, b.roll_rate)},
+                 {"thrust", interval(b.thrust)},
+                 {"torques", pair(b.pitch_torque, b.roll_torque)},
+                 {"speed", {{"max", b.max_speed}}},
+                 {"min_lift_acceleration", b.min_lift_acceleration}};
 }
 
 }  // namespace
 
-void write_plan_summary(JsonWriter& j, const Scenario& scenario, const PlanResult& r,
-                        const PlanRunInfo& info) {
-  j.begin_object();
-  j.key("format").value("flatquad-plan-summary");
-  j.key("version").value(1);
-  j.key("scenario").value(scenario.name);
-  j.key("scenario_file").value(scenario.file);
-  j.key("status").value(to_string(r.status));
-  j.key("verified").value(r.status == PlanStatus::kVerified);
-  j.key("message").value(r.message);
-  j.key("method").value(to_string(r.method));
-  j.key("cost").value(info.cost);
-  j.key("solver").begin_object();
-  j.key("requested").value(info.solver);
-  j.key("name").value(r.solve.solver);
-  j.key("linear_solver").value(r.solve.linear_solver);
-  j.key("status").value(nlp::to_string(r.solve.status));
-  j.key("message").value(r.solve.message);
-  j.key("iterations").value(r.solve.iterations);
-  j.key("solves").value(r.solves);
-  j.key("total_iterations").value(r.total_iterations);
-  j.key("max_constraint_violation").value(r.solve.max_constraint_violation);
-  j.end_object();
-  j.key("objective").value(r.objective);
-  j.key("horizon").value(r.horizon);
-  j.key("setup_seconds").value(r.setup_seconds);
-  j.key("solve_seconds").value(r.solve_seconds);
-  j.key("num_variables").value(r.num_variables);
-  j.key("num_constraints").value(r.num_constraints);
-  j.key("collocation_times").numbers(r.collocation_times);
-  write_problem_geometry(j, scenario.problem);
+Json plan_summary_document(const Scenario& scenario, const PlanResult& r, const PlanRunInfo& info) {
+  Json j = {{"format", "flatquad-plan-summary"},
+            {"version", 1},
+            {"scenario", scenario.name},
+            {"scenario_file", scenario.file},
+            {"status", to_string(r.status)},
+            {"verified", r.status == PlanStatus::kVerified},
+            {"message", r.message},
+            {"method", to_string(r.method)},
+            {"cost", info.cost}};
+  j["solver"] = {{"requested", info.solver},
+                 {"name", r.solve.solver},
+                 {"linear_solver", r.solve.linear_solver},
+                 {"status", nlp::to_string(r.solve.status)},
+                 {"message", r.solve.message},
+                 {"iterations", r.solve.iterations},
+                 {"solves", r.solves},
+                 {"total_iterations", r.total_iterations},
+                 {"max_constraint_violation", r.solve.max_constraint_violation}};
+  j["objective"] = r.objective;
+  j["horizon"] = r.horizon;
+  j["setup_seconds"] = r.setup_seconds;
+  j["solve_seconds"] = r.solve_seconds;
+  j["num_variables"] = r.num_variables;
+  j["num_constraints"] = r.num_constraints;
+  j["collocation_times"] = json_numbers(r.collocation_times);
+  add_problem_geometry(j, scenario.problem);
   const VerificationReport& v = r.verification;
-  j.key("verification").begin_object();
-  j.key("passed").value(v.passed);
-  j.key("grid_points").value(v.grid_points);
-  j.key("tolerance").value(v.tolerance);
-  j.key("worst");
-  write_violation(j, v.worst);
-  j.key("min_obstacle_clearance").value(v.min_obstacle_clearance);
-  j.key("closest_obstacle").value(v.closest_obstacle);
-  j.key("closest_obstacle_time").value(v.closest_obstacle_time);
-  j.key("per_constraint").begin_array();
-  for (const auto& c : v.per_constraint) write_violation(j, c);
-  j.end_array();
-  j.end_object();
+  Json per_constraint = Json::array();
+  for (const auto& c : v.per_constraint) per_constraint.push_back(violation_json(c));
+  j["verification"] = {{"passed", v.passed},
+                       {"grid_points", v.grid_points},
+                       {"tolerance", v.tolerance},
+                       {"worst", violation_json(v.worst)},
+                       {"min_obstacle_clearance", v.min_obstacle_clearance},
+                       {"closest_obstacle", v.closest_obstacle},
+                       {"closest_obstacle_time", v.closest_obstacle_time},
+                       {"per_constraint", std::move(per_constraint)}};
   const VehicleParameters& veh = scenario.problem.vehicle;
-  j.key("vehicle").begin_object();
-  j.key("mass").value(veh.mass);
-  j.key("inertia").numbers({veh.inertia_x, veh.inertia_y, veh.inertia_z});
-  j.key("arm_length").value(veh.arm_length);
-  j.key("gravity").value(veh.gravity);
-  j.end_object();
-  j.key("csv").begin_object();
-  j.key("path").value(info.csv_path);
-  j.key("rows").value(info.csv_rows);
-  j.end_object();
-  j.key("trajectory");
-  if (r.trajectory.is_bspline()) {
-    write_trajectory_json(j, r.trajectory.bspline());
-  } else {
-    j.null();
-  }
-  j.end_object();
+  j["vehicle"] = {{"mass", veh.mass},
+                  {"inertia", json_numbers({veh.inertia_x, veh.inertia_y, veh.inertia_z})},
+                  {"arm_length", veh.arm_length},
+                  {"gravity", veh.gravity}};
+  j["csv"] = {{"path", info.csv_path}, {"rows", info.csv_rows}};
+  j["trajectory"] = r.trajectory.is_bspline() ? trajectory_json(r.trajectory.bspline()) : Json();
+  return j;
 }
 
-void write_trajectory_json(JsonWriter& j, const FlatTrajectory& tr) {
-  j.begin_object();
-  j.key("kind").value("bspline");
-  j.key("intervals").value(tr.knots().intervals());
-  j.key("order").value(tr.knots().order());
-  j.key("smoothness").value(tr.knots().smoothness());
-  j.key("t0").value(tr.t0());
-  j.key("tf").value(tr.tf());
-  j.key("knots").numbers(tr.knots().knots());
-  j.key("control_points").begin_object();
-  j.key("x").numbers(to_std(tr.control_points(0)));
-  j.key("y").numbers(to_std(tr.control_points(1)));
-  j.key("z").numbers(to_std(tr.control_points(2)));
-  j.end_object();
-  j.end_object();
+Json trajectory_json(const FlatTrajectory& tr) {
+  return {{"kind", "bspline"},
+          {"intervals", tr.knots().intervals()},
+          {"order", tr.knots().order()},
+          {"smoothness", tr.knots().smoothness()},
+          {"t0", tr.t0()},
+          {"tf", tr.tf()},
+          {"knots", json_numbers(tr.knots().knots())},
+          {"control_points",
+           {{"x", json_numbers(to_std(tr.control_points(0)))},
+            {"y", json_numbers(to_std(tr.control_points(1)))},
+            {"z", json_numbers(to_std(tr.control_points(2)))}}}};
 }
 
 std::string plan_report_text(const Scenario& scenario, const PlanResult& r,
@@ -487,9 +444,7 @@ std::string plan_report_text(const Scenario& scenario, const PlanResult& r,
 
 std::string plan_summary_json(const Scenario& scenario, const PlanResult& result,
                               const PlanRunInfo& info) {
-  JsonWriter j;
-  write_plan_summary(j, scenario, result, info);
-  return j.str();
+  return json_text(plan_summary_document(scenario, result, info));
 }
 
 namespace {

@@ -10,6 +10,7 @@
 #include "flatquad/flatness/flat_jet.hpp"
 #include "flatquad/planning/plan_result.hpp"
 #include "flatquad/trajectory/flat_trajectory.hpp"
+#include "json_output.hpp"
 #include "scenario.hpp"
 
 namespace flatquad::cli {
@@ -57,14 +58,13 @@ struct PlanRunInfo {
 std::string plan_summary_json(const Scenario& scenario, const PlanResult& result,
                               const PlanRunInfo& info);
 
-/// The summary as an object inside a larger JSON document (the track summary embeds it).
-class JsonWriter;
-void write_plan_summary(JsonWriter& json, const Scenario& scenario, const PlanResult& result,
-                        const PlanRunInfo& info);
+/// The summary as a JSON value (the track summary embeds it under "plan").
+Json plan_summary_document(const Scenario& scenario, const PlanResult& result,
+                           const PlanRunInfo& info);
 
 /// The "trajectory" object of a plan summary: kind, knot parameters, t0, tf, knots and control
 /// points.
-void write_trajectory_json(JsonWriter& json, const FlatTrajectory& trajectory);
+Json trajectory_json(const FlatTrajectory& trajectory);
 
 /// The human-readable plan summary flatquad-plan prints on stdout.
 std::string plan_report_text(const Scenario& scenario, const PlanResult& result,

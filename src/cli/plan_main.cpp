@@ -16,6 +16,7 @@
 #include "atomic_file.hpp"
 #include "backends.hpp"
 #include "cli_common.hpp"
+#include "command_line.hpp"
 #include "number_format.hpp"
 #include "plan_io.hpp"
 #include "scenario.hpp"
@@ -53,13 +54,7 @@ int run(int argc, char** argv) {
   bool verbose = false;
   app.add_flag("-v,--verbose", verbose,
                "print the planner's progress (one line per solve) on stderr");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    cli::print_error(std::string("command line: ") + e.what() + " (see flatquad-plan --help)");
-    return cli::kExitBadInput;
-  }
+  if (const auto code = cli::parse_command_line(app, argc, argv, "flatquad-plan")) return *code;
 
   cli::Scenario scenario;
   try {

@@ -18,6 +18,7 @@
 #include "atomic_file.hpp"
 #include "backends.hpp"
 #include "cli_common.hpp"
+#include "command_line.hpp"
 #include "number_format.hpp"
 #include "plan_io.hpp"
 #include "scenario.hpp"
@@ -59,59 +60,50 @@ std::string track_summary_json(const cli::Scenario& scenario,
                                const flatquad::FlatTrajectory& reference,
                                const std::string& plan_file, const flatquad::PlanResult* planned,
                                const cli::PlanRunInfo& plan_info, const std::string& plan_status) {
-  cli::JsonWriter j;
-  j.begin_object();
-  j.key("format").value("flatquad-track-summary");
-  j.key("version").value(1);
-  j.key("scenario").value(scenario.name);
-  j.key("scenario_file").value(scenario.file);
+  using cli::Json;
   const bool all_ok = std::all_of(outcomes.begin(), outcomes.end(),
                                   [](const cli::TrackOutcome& o) { return o.ok(); });
-  j.key("status").value(all_ok ? "ok" : "failed");
-  j.key("reference").begin_object();
-  j.key("source").value(plan_file.empty() ? "planned" : "file");
-  j.key("file").value(plan_file);
-  j.key("t0").value(reference.t0());
-  j.key("tf").value(reference.tf());
-  j.end_object();
   const auto& track = scenario.track;
-  j.key("plant").begin_object();
-  j.key("arm_length_error").value(track.plant.arm_length_error);
-  j.key("disturbances").begin_object();
+  Json disturbances = Json::object();
   for (std::size_t i = 0; i < 5; ++i) {
-    j.key(cli::kDisturbanceChannels[i]).value(track.disturbance_expressions[i]);
+    disturbances[cli::kDisturbanceChannels[i]] = track.disturbance_expressions[i];
   }
-  j.end_object();
   const auto& n = track.plant.noise;
-  j.key("noise").begin_object();
-  j.key("position").value(n.position);
-  j.key("velocity").value(n.velocity);
-  j.key("attitude").value(n.attitude);
-  j.key("rates").value(n.rates);
-  j.key("seed").value(static_cast<long long>(n.seed));
-  j.end_object();
-  j.end_object();
-  j.key("control_rate").value(track.simulation.control_rate);
-  j.key("output_rate").value(track.simulation.output_rate);
-  j.key("controllers").begin_array();
-  for (const auto& o : outcomes) cli::write_outcome_json(j, o);
-  j.end_array();
-  j.key("plan");
+  Json controllers = Json::array();
+  for (const auto& o : outcomes) controllers.push_back(cli::outcome_json(o));
+  Json j = {{"format", "flatquad-track-summary"},
+            {"version", 1},
+            {"scenario", scenario.name},
+            {"scenario_file", scenario.file},
+            {"status", all_ok ? "ok" : "failed"},
+            {"reference",
+             {{"source", plan_file.empty() ? "planned" : "file"},
+              {"file", plan_file},
+              {"t0", reference.t0()},
+              {"tf", reference.tf()}}},
+            {"plant",
+             {{"arm_length_error", track.plant.arm_length_error},
+              {"disturbances", std::move(disturbances)},
+              {"noise",
+               {{"position", n.position},
+                {"velocity", n.velocity},
+                {"attitude", n.attitude},
+                {"rates", n.rates},
+                {"seed", static_cast<long long>(n.seed)}}}}},
+            {"control_rate", track.simulation.control_rate},
+            {"output_rate", track.simulation.output_rate},
+            {"controllers", std::move(controllers)}};
   if (planned) {
-    cli::write_plan_summary(j, scenario, *planned, plan_info);
+    j["plan"] = cli::plan_summary_document(scenario, *planned, plan_info);
   } else {
-    j.begin_object();
-    j.key("format").value("flatquad-plan-summary");
-    j.key("version").value(1);
-    j.key("scenario").value(scenario.name);
-    j.key("status").value(plan_status == "samples" ? "verified" : plan_status);
-    j.key("source_file").value(plan_file);
-    j.key("trajectory");
-    cli::write_trajectory_json(j, reference);
-    j.end_object();
+    j["plan"] = {{"format", "flatquad-plan-summary"},
+                 {"version", 1},
+                 {"scenario", scenario.name},
+                 {"status", plan_status == "samples" ? "verified" : plan_status},
+                 {"source_file", plan_file},
+                 {"trajectory", cli::trajectory_json(reference)}};
   }
-  j.end_object();
-  return j.str();
+  return cli::json_text(j);
 }
 
 int run(int argc, char** argv) {
@@ -131,13 +123,7 @@ int run(int argc, char** argv) {
   bool verbose = false;
   app.add_flag("-v,--verbose", verbose,
                "print the planner's progress (one line per solve) on stderr");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    cli::print_error(std::string("command line: ") + e.what() + " (see flatquad-track --help)");
-    return cli::kExitBadInput;
-  }
+  if (const auto code = cli::parse_command_line(app, argc, argv, "flatquad-track")) return *code;
 
   cli::Scenario scenario;
   cli::LoadedPlan loaded;

@@ -63,46 +63,29 @@ std::string clearance_cell(const FlownPathClearance& c) {
   return std::isfinite(c.nominal.distance) ? cell(c.nominal.distance) : "-";
 }
 
-void write_approach(JsonWriter& j, const ClosestApproach& a, const std::string& obstacle) {
-  j.key("min_distance").value(a.distance);
-  j.key("obstacle");
-  if (obstacle.empty()) {
-    j.null();
-  } else {
-    j.value(obstacle);
-  }
-  j.key("t").value(a.t);
-}
+Json name_or_null(const std::string& name) { return name.empty() ? Json() : Json(name); }
 
-void write_clearance_json(JsonWriter& j, const FlownPathClearance& c) {
-  j.begin_object();
-  write_approach(j, c.nominal, c.nominal_obstacle);
-  j.key("margin").begin_object();
-  write_approach(j, c.margin, c.margin_obstacle);
-  j.end_object();
-  j.key("obstacles").begin_array();
+Json clearance_json(const FlownPathClearance& c) {
+  Json obstacles = Json::array();
   for (const ObstacleClearance& o : c.obstacles) {
-    j.begin_object();
-    j.key("name").value(o.name);
-    j.key("min_distance").value(o.nominal.distance);
-    j.key("t").value(o.nominal.t);
-    j.key("margin_min_distance").value(o.margin.distance);
-    j.key("margin_t").value(o.margin.t);
-    j.end_object();
+    obstacles.push_back({{"name", o.name},
+                         {"min_distance", o.nominal.distance},
+                         {"t", o.nominal.t},
+                         {"margin_min_distance", o.margin.distance},
+                         {"margin_t", o.margin.t}});
   }
-  j.end_array();
-  j.key("box_violation").begin_object();
-  j.key("max").value(c.box_violation);
-  j.key("t").value(c.box_violation_t);
-  j.key("axis");
-  if (c.box_violation_axis < 0) {
-    j.null();
-  } else {
-    j.value(std::string(1, "xyz"[c.box_violation_axis]));
-  }
-  j.end_object();
-  j.key("collided").value(c.collided);
-  j.end_object();
+  const Json axis =
+      c.box_violation_axis < 0 ? Json() : Json(std::string(1, "xyz"[c.box_violation_axis]));
+  return {{"min_distance", c.nominal.distance},
+          {"obstacle", name_or_null(c.nominal_obstacle)},
+          {"t", c.nominal.t},
+          {"margin",
+           {{"min_distance", c.margin.distance},
+            {"obstacle", name_or_null(c.margin_obstacle)},
+            {"t", c.margin.t}}},
+          {"obstacles", std::move(obstacles)},
+          {"box_violation", {{"max", c.box_violation}, {"t", c.box_violation_t}, {"axis", axis}}},
+          {"collided", c.collided}};
 }
 
 }  // namespace
@@ -169,48 +152,42 @@ std::string track_table(const std::vector<TrackOutcome>& outcomes) {
   return out;
 }
 
-void write_outcome_json(JsonWriter& j, const TrackOutcome& o) {
+Json outcome_json(const TrackOutcome& o) {
   const SimulationResult& r = o.result;
   const TrackingMetrics& m = r.metrics;
-  auto vec = [](const Eigen::Vector3d& v) { return std::vector<double>{v[0], v[1], v[2]}; };
-  j.begin_object();
-  j.key("name").value(to_string(o.controller));
-  j.key("status").value(o.status());
-  j.key("ok").value(o.ok());
-  j.key("message").value(o.error.empty() ? r.message : o.error);
-  j.key("control_status").value(to_string(r.control_status));
-  j.key("integrator_status").value(to_string(r.integrator_status));
-  j.key("end_time").value(r.end_time);
-  j.key("failure_time").value(r.failure_time);
+  auto vec = [](const Eigen::Vector3d& v) { return json_numbers({v[0], v[1], v[2]}); };
+  Json j = {{"name", to_string(o.controller)},
+            {"status", o.status()},
+            {"ok", o.ok()},
+            {"message", o.error.empty() ? r.message : o.error},
+            {"control_status", to_string(r.control_status)},
+            {"integrator_status", to_string(r.integrator_status)},
+            {"end_time", r.end_time},
+            {"failure_time", r.failure_time}};
   if (!r.ok()) {
-    j.key("failure_state").numbers({r.failure_state.data(), r.failure_state.data() + 10});
+    j["failure_state"] =
+        json_numbers(std::vector<double>(r.failure_state.data(), r.failure_state.data() + 10));
   }
-  j.key("csv").value(o.csv_path);
-  j.key("samples").value(static_cast<long long>(r.samples.size()));
-  j.key("metrics").begin_object();
-  j.key("rms_error").numbers(vec(m.rms_error));
-  j.key("max_abs_error").numbers(vec(m.max_abs_error));
-  j.key("rms_error_3d").value(m.rms_error_3d);
-  j.key("max_error_3d").value(m.max_error_3d);
-  j.key("rms_velocity_error").value(m.rms_velocity_error);
-  j.key("max_abs_input").numbers(vec(m.max_abs_input));
-  j.key("control_effort").numbers(vec(m.control_effort));
-  j.key("control_effort_total").value(m.control_effort_total);
-  j.end_object();
-  j.key("clearance");
-  write_clearance_json(j, o.clearance);
+  j["csv"] = o.csv_path;
+  j["samples"] = r.samples.size();
+  j["metrics"] = {{"rms_error", vec(m.rms_error)},
+                  {"max_abs_error", vec(m.max_abs_error)},
+                  {"rms_error_3d", m.rms_error_3d},
+                  {"max_error_3d", m.max_error_3d},
+                  {"rms_velocity_error", m.rms_velocity_error},
+                  {"max_abs_input", vec(m.max_abs_input)},
+                  {"control_effort", vec(m.control_effort)},
+                  {"control_effort_total", m.control_effort_total}};
+  j["clearance"] = clearance_json(o.clearance);
   const IntegratorStatistics& s = r.statistics;
-  j.key("integrator").begin_object();
-  j.key("steps").value(static_cast<long long>(s.steps));
-  j.key("rhs_evaluations").value(static_cast<long long>(s.rhs_evaluations));
-  j.key("linear_solver_setups").value(static_cast<long long>(s.linear_solver_setups));
-  j.key("error_test_failures").value(static_cast<long long>(s.error_test_failures));
-  j.key("nonlinear_convergence_failures")
-      .value(static_cast<long long>(s.nonlinear_convergence_failures));
-  j.key("resets").value(static_cast<long long>(s.resets));
-  j.key("controller_calls").value(static_cast<long long>(r.controller_calls));
-  j.end_object();
-  j.end_object();
+  j["integrator"] = {{"steps", s.steps},
+                     {"rhs_evaluations", s.rhs_evaluations},
+                     {"linear_solver_setups", s.linear_solver_setups},
+                     {"error_test_failures", s.error_test_failures},
+                     {"nonlinear_convergence_failures", s.nonlinear_convergence_failures},
+                     {"resets", s.resets},
+                     {"controller_calls", r.controller_calls}};
+  return j;
 }
 
 }  // namespace flatquad::cli

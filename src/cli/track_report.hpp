@@ -9,10 +9,9 @@
 #include "flatquad/simulation/closed_loop.hpp"
 #include "flatquad/simulation/flown_path_clearance.hpp"
 #include "flatquad/trajectory/flat_trajectory.hpp"
+#include "json_output.hpp"
 
 namespace flatquad::cli {
-
-class JsonWriter;
 
 /// The columns of track_<name>.csv, in order.
 inline const std::vector<std::string> kTrackCsvColumns{
@@ -57,6 +56,6 @@ std::string track_csv(const SimulationResult& result, ControllerKind controller,
 std::string track_table(const std::vector<TrackOutcome>& outcomes);
 
 /// One controller's entry of summary.json.
-void write_outcome_json(JsonWriter& json, const TrackOutcome& outcome);
+Json outcome_json(const TrackOutcome& outcome);
 
 }  // namespace flatquad::cli

@@ -1,11 +1,25 @@
-"""What the campaign's Python tests share: checks that collect their failures instead of stopping
-at the first, running flatquad-campaign on a campaign text, and the exit status at the end."""
+"""What the campaign's Python tests share: their command line (--campaign, --work), checks that
+collect their failures instead of stopping at the first, running flatquad-campaign on a campaign
+text, and the exit status at the end."""
 
+import argparse
 import os
+import shutil
 import subprocess
 import sys
 
 failures = []
+
+
+def arguments():
+    """--campaign EXE --work DIR; DIR is emptied (created) before the test writes into it."""
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--campaign", required=True)
+    ap.add_argument("--work", required=True)
+    args = ap.parse_args()
+    shutil.rmtree(args.work, ignore_errors=True)
+    os.makedirs(args.work)
+    return args
 
 
 def check(condition, message):

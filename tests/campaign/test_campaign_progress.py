@@ -5,14 +5,12 @@ pseudo-terminal here), plain lines otherwise, nothing with --quiet (errors still
 CTest: campaign_progress. Usage: test_campaign_progress.py --campaign EXE --work DIR
 """
 
-import argparse
 import os
 import pty
 import re
-import shutil
 import subprocess
 
-from campaign_checks import check, finish
+from campaign_checks import arguments, check, finish
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCENARIO = os.path.join(HERE, "short-track.yaml")
@@ -37,12 +35,7 @@ def on_terminal(cmd):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--campaign", required=True)
-    ap.add_argument("--work", required=True)
-    args = ap.parse_args()
-    shutil.rmtree(args.work, ignore_errors=True)
-    os.makedirs(args.work)
+    args = arguments()
     path = os.path.join(args.work, "c.yaml")
     with open(path, "w") as f:
         f.write(f"base: {SCENARIO}\nmode: track\nruns: 12\nseed: 2\n"

@@ -11,17 +11,15 @@ from their quadratic's roots, and the paired comparisons.
 CTest: campaign_statistics_numpy. Usage: test_campaign_statistics.py --campaign EXE --work DIR
 """
 
-import argparse
 import csv
 import json
 import math
 import os
-import shutil
 import sys
 
 import numpy as np
 
-from campaign_checks import check, finish, run_campaign
+from campaign_checks import arguments, check, finish, run_campaign
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCENARIO = os.path.join(HERE, "short-track.yaml")
@@ -188,12 +186,7 @@ sample:
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--campaign", required=True)
-    ap.add_argument("--work", required=True)
-    args = ap.parse_args()
-    shutil.rmtree(args.work, ignore_errors=True)
-    os.makedirs(args.work)
+    args = arguments()
     test_tracking(args.campaign, args.work)
     test_planning(args.campaign, args.work)
     return finish("campaign statistics against numpy")

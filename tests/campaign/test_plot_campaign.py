@@ -14,15 +14,13 @@ tool, then checks
 CTest: campaign_plots. Usage: test_plot_campaign.py --campaign EXE --work DIR
 """
 
-import argparse
 import csv
 import os
-import shutil
 import sys
 
 import numpy as np
 
-from campaign_checks import check, finish, run, run_campaign
+from campaign_checks import arguments, check, finish, run, run_campaign
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIPTS = os.path.join(HERE, "..", "..", "scripts")
@@ -152,12 +150,7 @@ def test_missing_python(exe, work):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--campaign", required=True)
-    ap.add_argument("--work", required=True)
-    args = ap.parse_args()
-    shutil.rmtree(args.work, ignore_errors=True)
-    os.makedirs(args.work)
+    args = arguments()
     test_tracking(args.campaign, args.work)
     test_planning(args.campaign, args.work)
     test_missing_python(args.campaign, args.work)

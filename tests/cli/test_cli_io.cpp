@@ -17,6 +17,7 @@
 
 #include "atomic_file.hpp"
 #include "flatquad/model/quadrotor_model.hpp"
+#include "json_output.hpp"
 #include "number_format.hpp"
 #include "paper_scenarios.hpp"
 #include "plan_io.hpp"
@@ -356,23 +357,65 @@ TEST(NumberFormat, RoundTripsEveryDoubleExactly) {
   EXPECT_EQ(cli::format_number(std::nan("")), "nan");
 }
 
-TEST(JsonWriter, ProducesJsonThatYamlCppReadsBack) {
-  cli::JsonWriter j;
-  j.begin_object();
-  j.key("text").value("a \"quoted\" \\ line\nwith\ttabs");
-  j.key("pi").value(M_PI);
-  j.key("none").value(std::nan(""));
-  j.key("list").numbers({1.5, -2e-300, 3});
-  j.key("empty").begin_array().end_array();
-  j.key("nested").begin_object().key("flag").value(true).end_object();
-  j.end_object();
-  const YAML::Node n = YAML::Load(j.str());
+TEST(JsonText, ProducesJsonThatYamlCppReadsBack) {
+  const cli::Json j = {{"text", "a \"quoted\" \\ line\nwith\ttabs"},
+                       {"pi", M_PI},
+                       {"none", std::nan("")},
+                       {"list", cli::json_numbers({1.5, -2e-300, 3})},
+                       {"empty", cli::Json::array()},
+                       {"nested", {{"flag", true}}}};
+  const YAML::Node n = YAML::Load(cli::json_text(j));
   EXPECT_EQ(n["text"].as<std::string>(), "a \"quoted\" \\ line\nwith\ttabs");
   EXPECT_EQ(n["pi"].as<double>(), M_PI);
   EXPECT_TRUE(n["none"].IsNull());
   EXPECT_EQ(n["list"][1].as<double>(), -2e-300);
   EXPECT_EQ(n["empty"].size(), 0u);
   EXPECT_TRUE(n["nested"]["flag"].as<bool>());
+}
+
+// The files' layout: two-space indentation, a member or an element per line, arrays of numbers on
+// one line, shortest round-trip numbers ("2", not "2.0"), non-finite numbers as null, "{}" and
+// "[]" when empty, a final newline.
+TEST(JsonText, KeepsTheFilesLayout) {
+  const cli::Json j = {{"a", 1},
+                       {"x", 2.0},
+                       {"list", cli::json_numbers({1.5, 2, INFINITY})},
+                       {"objects", cli::Json::array({{{"k", nullptr}}, cli::Json::object()})},
+                       {"empty", cli::Json::object()},
+                       {"s", "t\u0001"}};
+  EXPECT_EQ(cli::json_text(j),
+            "{\n"
+            "  \"a\": 1,\n"
+            "  \"x\": 2,\n"
+            "  \"list\": [1.5, 2, null],\n"
+            "  \"objects\": [\n"
+            "    {\n"
+            "      \"k\": null\n"
+            "    },\n"
+            "    {}\n"
+            "  ],\n"
+            "  \"empty\": {},\n"
+            "  \"s\": \"t\\u0001\"\n"
+            "}\n");
+}
+
+// Every double reads back to itself through nlohmann's parser (the numbers are the shortest
+// round-trip form), and the parsed document equals the written one, key order included.
+TEST(JsonText, RoundTripsThroughNlohmannsParser) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> exponent(-300.0, 300.0), sign(-1.0, 1.0);
+  cli::Json j = cli::Json::object();
+  std::vector<double> values;
+  for (int i = 0; i < 2000; ++i)
+    values.push_back(std::copysign(std::pow(10.0, exponent(rng)), sign(rng)));
+  j["values"] = cli::json_numbers(values);
+  j["nested"] = {{"z", 1}, {"a", "text with \"quotes\" and \\ and \n"}};
+  const cli::Json back = cli::Json::parse(cli::json_text(j));
+  EXPECT_EQ(back, j);
+  ASSERT_EQ(back["values"].size(), values.size());
+  for (std::size_t i = 0; i < values.size(); ++i)
+    EXPECT_EQ(back["values"][i].get<double>(), values[i]);
+  EXPECT_EQ(back["nested"].begin().key(), "z");
 }
 
 // x = A q(s), q = 10 s^3 - 15 s^4 + 6 s^5, s = (t - t0) / T: a single Bezier piece of degree 5
