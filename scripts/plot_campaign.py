@@ -278,12 +278,13 @@ def table(directory):
     out = [f"{s['campaign']}: {s['runs']} runs (seed {s['seed']}, hash {s['hash']}), "
            f"{s['valid_runs']} valid", ""]
     if s.get("controllers"):
-        out += ["| controller | ok / runs | failure rate [Wilson 95 %] | mean | std | p50 | p95 | "
-                "p99 | max | CVaR95 |", "|---|---|---|---|---|---|---|---|---|---|"]
+        out += ["| controller | ok / runs | not ok, by cause | not ok [Wilson 95 %] | mean | std | "
+                "p50 | p95 | p99 | max | CVaR95 |", "|---|---|---|---|---|---|---|---|---|---|---|"]
         for c in s["controllers"]:
             d = c["rms_error_3d"]
             f = c["failures"]
-            out.append(f"| {c['name']} | {c['ok']} / {c['runs']} | {fmt(f['rate'], 3)} "
+            causes = ", ".join(f"{b['cause']} {b['count']}" for b in f["by_cause"]) or "-"
+            out.append(f"| {c['name']} | {c['ok']} / {c['runs']} | {causes} | {fmt(f['rate'], 3)} "
                        f"{interval(f['wilson95'])} | {fmt(d['mean'])} | {fmt(d['std'])} | "
                        f"{fmt(d['p50'])} | {fmt(d['p95'])} | {fmt(d['p99'])} | {fmt(d['max'])} | "
                        f"{fmt(d['cvar95'])} |")
