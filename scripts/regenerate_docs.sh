@@ -34,4 +34,4 @@ sed 's/control_rate: continuous/control_rate: 500/' scenarios/paper-sim2-min-tim
 "$python" scripts/observer_sweep.py --track "$track" --scenario scenarios/paper-sim1-hover.yaml \
   --plan "$out/paper-sim1/plan.json" -o "$out/observer-sweep/paper-sim1-hover.json"
 "$python" scripts/report_tables.py "$mode" --out "$out" docs/controllers.md docs/reproduction.md
-echo "regenerate_docs: tables ${mode#--}ed"
+if [[ "$mode" == --check ]]; then echo "regenerate_docs: tables checked"; else echo "regenerate_docs: tables rewritten"; fi

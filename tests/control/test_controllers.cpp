@@ -3,17 +3,16 @@
 // the robust linear error model e' = H e + J v_r, the corrected inversion against ERRATA's
 // explicit formulas, domain guards, and allocation-free noexcept steps.
 // ERRATA n cites item n of docs/errata.md, the list of the paper's misprints.
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <new>
 #include <random>
 
 #include <gtest/gtest.h>
 #include <Eigen/Dense>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "allocation_counter.hpp"
 #include "control_test_support.hpp"
 #include "flatquad/control/flatness_controllers.hpp"
 #include "flatquad/control/gains.hpp"
@@ -21,25 +20,6 @@
 #include "flatquad/flatness/brunovsky_map.hpp"
 #include "flatquad/simulation/closed_loop.hpp"
 #include "flatquad/simulation/cvode_integrator.hpp"
-
-// ---- counting global allocator (for the no-allocation test) ----------------------------------
-namespace {
-std::atomic<long> g_allocations{0};
-}
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -396,12 +376,12 @@ TEST(Controllers, StepsAreNoexceptAndAllocateNothing) {
     X[0] += 0.1;
     X[4] -= 0.05;
     double sink = 0.0;
-    const long before = g_allocations.load();
+    const long before = flatquad::testing::heap_allocations();
     for (int i = 0; i < 1000; ++i) {
       const ControlOutput o = tracker(1.0 + 1e-3 * i, X);
       sink += o.u[0];
     }
-    const long after = g_allocations.load();
+    const long after = flatquad::testing::heap_allocations();
     EXPECT_EQ(after - before, 0) << variant.name;
     EXPECT_GT(sink, 0.0);
   }
