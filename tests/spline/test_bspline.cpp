@@ -24,6 +24,8 @@ std::ostream& operator<<(std::ostream& os, const Config& c) {
 }
 
 class BSplineBasisTest : public ::testing::TestWithParam<Config> {};
+/// The configurations with interior breakpoints (N >= 2).
+class BSplineBreakpointTest : public ::testing::TestWithParam<Config> {};
 
 std::vector<double> dense_taus(int count) {
   std::vector<double> t;
@@ -124,9 +126,9 @@ TEST_P(BSplineBasisTest, ReproducesPolynomialsOfDegreeBelowOrder) {
   }
 }
 
-TEST_P(BSplineBasisTest, ContinuityAtBreakpointsIsExactlySMinusOne) {
+TEST_P(BSplineBreakpointTest, ContinuityAtBreakpointsIsExactlySMinusOne) {
   const Config c = GetParam();
-  if (c.intervals < 2) GTEST_SKIP() << "no interior breakpoints";
+  ASSERT_GE(c.intervals, 2);
   const KnotVector kv = KnotVector::clamped_uniform(c.intervals, c.order, c.smoothness);
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -178,6 +180,10 @@ INSTANTIATE_TEST_SUITE_P(Configs, BSplineBasisTest,
                          ::testing::Values(Config{1, 12, 11}, Config{1, 6, 5}, Config{2, 6, 4},
                                            Config{4, 8, 5}, Config{3, 5, 3}, Config{8, 7, 6},
                                            Config{16, 6, 5}, Config{5, 12, 6}, Config{2, 4, 1}));
+INSTANTIATE_TEST_SUITE_P(Configs, BSplineBreakpointTest,
+                         ::testing::Values(Config{2, 6, 4}, Config{4, 8, 5}, Config{3, 5, 3},
+                                           Config{8, 7, 6}, Config{16, 6, 5}, Config{5, 12, 6},
+                                           Config{2, 4, 1}));
 
 TEST(BSpline, SingleIntervalEqualsBernsteinBasis) {
   for (int r : {2, 5, 8, 12, 16}) {
