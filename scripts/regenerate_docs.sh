@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates every table in docs/ that comes from the tools' outputs (scripts/report_tables.py):
 # runs the main job (scripts/main.sh, unless FLATQUAD_REUSE_OUT=1 and out/ is there), the
-# observer bandwidth sweeps (scripts/observer_sweep.py), then rewrites the marked tables in place.
+# nominal, 500 Hz and fast-pole variants, the observer bandwidth sweeps (scripts/observer_sweep.py), then rewrites the marked tables in place.
 # Commit the result with the change that moved the numbers.
 #
 #   scripts/regenerate_docs.sh            everything
@@ -29,6 +29,9 @@ sed 's/control_rate: continuous/control_rate: 500/' scenarios/paper-sim2-min-tim
   > "$out/repro/paper-sim2-min-time-500hz.yaml"
 "$track" "$out/repro/paper-sim2-min-time-500hz.yaml" --plan "$out/paper-sim2-min-time/plan.json" \
   -o "$out/repro/paper-sim2-min-time-500hz" --quiet
+# Simulation 1 as printed with faster tracking poles (the plan of paper-sim1)
+"$track" scenarios/paper-sim1-fast-poles.yaml --plan "$out/paper-sim1/plan.json" \
+  -o "$out/repro/paper-sim1-fast-poles" --quiet 2> /dev/null
 "$python" scripts/observer_sweep.py --track "$track" --scenario scenarios/paper-sim2-min-time.yaml \
   --plan "$out/paper-sim2-min-time/plan.json" -o "$out/observer-sweep/paper-sim2-min-time.json"
 "$python" scripts/observer_sweep.py --track "$track" --scenario scenarios/paper-sim1-hover.yaml \
