@@ -31,3 +31,9 @@ if(TARGET flatquad_campaign)
   flatquad_add_benchmark(bench_campaign SOURCES bench_campaign.cpp LIBS flatquad_campaign)
   target_compile_definitions(bench_campaign PRIVATE FLATQUAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+if(TARGET flatquad_cli_core)
+  # the baseline of bench/python_overhead.py: the calls the Python package wraps
+  flatquad_add_benchmark(bench_python_baseline SOURCES bench_python_baseline.cpp
+    LIBS flatquad_cli_core)
+  target_compile_definitions(bench_python_baseline PRIVATE FLATQUAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

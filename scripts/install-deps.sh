@@ -12,6 +12,8 @@ packages=(
   libyaml-cpp-dev libcli11-dev libmuparser-dev   # the command-line tools
   libgtest-dev libbenchmark-dev        # tests and benchmarks
   python3 python3-matplotlib           # figures
+  python3-dev python3-venv pybind11-dev python3-numpy   # the Python package (docs/python.md)
+  python3-pytest python3-yaml          # its tests
   clang libclang-rt-14-dev             # libFuzzer targets
   clang-format                         # the format check (scripts/check_format.sh)
 )

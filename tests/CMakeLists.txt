@@ -16,7 +16,7 @@ endfunction()
 
 # One folder per area, each with its own CMakeLists.txt calling flatquad_add_test().
 foreach(area autodiff spline flatness trajectory geometry solvers planning control simulation cli
-        hardening figures campaign repository)
+        hardening figures campaign repository python)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

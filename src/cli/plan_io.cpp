@@ -98,6 +98,24 @@ std::vector<double> sample_times(double t0, double tf, double rate) {
   return t;
 }
 
+std::array<double, 23> plan_csv_row(double t, const FlatJet& J, const FlatnessMap& map) {
+  using namespace state_index;
+  const FlatStateInput si = map(J);
+  const bool ok = si.status == FlatnessStatus::kOk;
+  const double nan = std::nan("");
+  std::array<double, 23> row;
+  row[0] = t;
+  for (int k = 0; k <= 4; ++k) {
+    for (int a = 0; a < 3; ++a) row[static_cast<std::size_t>(1 + 3 * k + a)] = J(a, k);
+  }
+  const double derived[7] = {ok ? si.state[kTheta] : nan,    ok ? si.state[kPhi] : nan,
+                             ok ? si.state[kThetaDot] : nan, ok ? si.state[kPhiDot] : nan,
+                             ok ? si.input[0] : nan,         ok ? si.input[1] : nan,
+                             ok ? si.input[2] : nan};
+  for (std::size_t i = 0; i < 7; ++i) row[16 + i] = derived[i];
+  return row;
+}
+
 std::string plan_csv(const std::function<FlatJet(double)>& sample, double t0, double tf,
                      const VehicleParameters& vehicle, double rate) {
   std::string out;
@@ -107,26 +125,11 @@ std::string plan_csv(const std::function<FlatJet(double)>& sample, double t0, do
   }
   out += '\n';
   const FlatnessMap map(vehicle);
-  using namespace state_index;
   for (const double t : sample_times(t0, tf, rate)) {
-    const FlatJet J = sample(t);
-    const FlatStateInput si = map(J);
-    const bool ok = si.status == FlatnessStatus::kOk;
-    append_number(out, t);
-    for (int k = 0; k <= 4; ++k) {
-      for (int a = 0; a < 3; ++a) {
-        out += ',';
-        append_number(out, J(a, k));
-      }
-    }
-    const double nan = std::nan("");
-    const double derived[7] = {ok ? si.state[kTheta] : nan,    ok ? si.state[kPhi] : nan,
-                               ok ? si.state[kThetaDot] : nan, ok ? si.state[kPhiDot] : nan,
-                               ok ? si.input[0] : nan,         ok ? si.input[1] : nan,
-                               ok ? si.input[2] : nan};
-    for (double v : derived) {
-      out += ',';
-      append_number(out, v);
+    const std::array<double, 23> row = plan_csv_row(t, sample(t), map);
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      if (i > 0) out += ',';
+      append_number(out, row[i]);
     }
     out += '\n';
   }

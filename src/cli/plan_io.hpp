@@ -3,11 +3,13 @@
 // parameters, t0, tf, control points) so that the plan reloads exactly.
 #pragma once
 
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
 
 #include "flatquad/flatness/flat_jet.hpp"
+#include "flatquad/flatness/flatness_map.hpp"
 #include "flatquad/planning/plan_result.hpp"
 #include "flatquad/trajectory/flat_trajectory.hpp"
 #include "scenario.hpp"
@@ -22,6 +24,10 @@ inline const std::vector<std::string> kPlanCsvColumns{
 /// Uniform sample times on [t0, tf] at about `rate` Hz, both ends included: n = ceil(T rate)
 /// intervals of T / n <= 1 / rate.
 std::vector<double> sample_times(double t0, double tf, double rate);
+
+/// One row of plan.csv at time t [s]: the flat outputs J and their derivatives up to snap, then
+/// attitude, body rates and inputs from the exact flatness map (nan where it is undefined).
+std::array<double, 23> plan_csv_row(double t, const FlatJet& J, const FlatnessMap& map);
 
 /// plan.csv text: one row per sample time, flat outputs and their derivatives up to snap, then
 /// attitude, body rates and inputs from the exact flatness map (nan where the map is undefined).

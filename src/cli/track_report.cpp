@@ -13,38 +13,46 @@ std::string track_csv(const SimulationResult& result) {
   return track_csv(result, ControllerKind::kFeedback, VehicleParameters{});
 }
 
+std::vector<std::string> track_csv_columns(ControllerKind controller) {
+  std::vector<std::string> columns = kTrackCsvColumns;
+  if (has_observer(controller)) {
+    columns.insert(columns.end(), kTrackEstimateColumns.begin(), kTrackEstimateColumns.end());
+  }
+  return columns;
+}
+
+std::vector<double> track_csv_row(const TrackingSample& s, ControllerKind controller,
+                                  const VehicleParameters& vehicle) {
+  using namespace state_index;
+  const State& X = s.state;
+  std::vector<double> row{s.t,        s.reference[0], s.reference[1], s.reference[2], X[kX],
+                          X[kY],      X[kZ],          X[kVx],         X[kVy],         X[kVz],
+                          X[kTheta],  X[kPhi],        X[kThetaDot],   X[kPhiDot],     s.input[0],
+                          s.input[1], s.input[2],     s.error[0],     s.error[1],     s.error[2]};
+  if (has_observer(controller)) {
+    DisturbanceEstimate w;
+    w.translational.col(0) = s.estimate.head<3>();
+    w.rotational = s.estimate.tail<2>();
+    const Eigen::Matrix<double, 5, 1> d = w.in_disturbance_units(vehicle);
+    for (int c = 0; c < 5; ++c) row.push_back(d[c]);
+  }
+  return row;
+}
+
 std::string track_csv(const SimulationResult& result, ControllerKind controller,
                       const VehicleParameters& vehicle) {
-  const bool estimates = has_observer(controller);
   std::string out;
-  for (std::size_t i = 0; i < kTrackCsvColumns.size(); ++i) {
+  const std::vector<std::string> columns = track_csv_columns(controller);
+  for (std::size_t i = 0; i < columns.size(); ++i) {
     if (i > 0) out += ',';
-    out += kTrackCsvColumns[i];
-  }
-  if (estimates) {
-    for (const auto& c : kTrackEstimateColumns) out += "," + c;
+    out += columns[i];
   }
   out += '\n';
-  using namespace state_index;
   for (const TrackingSample& s : result.samples) {
-    const State& X = s.state;
-    const double row[20] = {s.t,        s.reference[0], s.reference[1], s.reference[2], X[kX],
-                            X[kY],      X[kZ],          X[kVx],         X[kVy],         X[kVz],
-                            X[kTheta],  X[kPhi],        X[kThetaDot],   X[kPhiDot],     s.input[0],
-                            s.input[1], s.input[2],     s.error[0],     s.error[1],     s.error[2]};
-    for (int c = 0; c < 20; ++c) {
+    const std::vector<double> row = track_csv_row(s, controller, vehicle);
+    for (std::size_t c = 0; c < row.size(); ++c) {
       if (c > 0) out += ',';
       append_number(out, row[c]);
-    }
-    if (estimates) {
-      DisturbanceEstimate w;
-      w.translational.col(0) = s.estimate.head<3>();
-      w.rotational = s.estimate.tail<2>();
-      const Eigen::Matrix<double, 5, 1> d = w.in_disturbance_units(vehicle);
-      for (int c = 0; c < 5; ++c) {
-        out += ',';
-        append_number(out, d[c]);
-      }
     }
     out += '\n';
   }

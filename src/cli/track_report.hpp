@@ -44,6 +44,15 @@ struct TrackOutcome {
 inline const std::vector<std::string> kTrackEstimateColumns{"dx_hat", "dy_hat", "dz_hat",
                                                             "dtheta_hat", "dphi_hat"};
 
+/// The columns of track_<name>.csv for `controller`: kTrackCsvColumns, then
+/// kTrackEstimateColumns when it carries an observer.
+std::vector<std::string> track_csv_columns(ControllerKind controller);
+
+/// One row of it: the sample's values in the order of track_csv_columns(controller), the
+/// estimates in the vehicle's disturbance units.
+std::vector<double> track_csv_row(const TrackingSample& s, ControllerKind controller,
+                                  const VehicleParameters& vehicle);
+
 /// track_<name>.csv text: the output samples of the run (up to where it stopped).
 std::string track_csv(const SimulationResult& result);
 
