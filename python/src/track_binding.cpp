@@ -113,9 +113,7 @@ std::vector<TrackHandle> run_track(const ScenarioHandle& scenario, const py::han
 }
 
 py::dict entry_dict(const TrackHandle& h) {
-  cli::JsonWriter j;
-  cli::write_outcome_json(j, h.outcome);
-  return py::module_::import("json").attr("loads")(j.str());
+  return py::module_::import("json").attr("loads")(cli::json_text(cli::outcome_json(h.outcome)));
 }
 
 py::dict columns_dict(const TrackHandle& h) {
