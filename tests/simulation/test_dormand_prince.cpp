@@ -192,13 +192,7 @@ TEST(DormandPrince, SampledClosedLoopAgreesWithATightCvodeRun) {
   const TrajectoryTracker<> tracker(
       flatquad::testing::curved_trajectory(5.0),
       FlatnessController(ControllerKind::kRobustFeedforward, vehicle, options));
-  PlantOptions plant;
-  plant.arm_length_error = 0.4;
-  plant.disturbance = [](double t) {
-    Disturbance d = Disturbance::Zero();
-    d[0] = d[1] = d[2] = std::cos(2.0 * t) + 1.0;
-    return d;
-  };
+  PlantOptions plant = flatquad::testing::simulation_one_plant();
   SimulationOptions sim;
   sim.control_rate = 500.0;
   const SimulationResult fast = simulate_closed_loop(tracker, plant, sim);

@@ -287,13 +287,7 @@ TEST(ObserverClosedLoop, StartupPhaseKeepsTheUnknownInitialForceToTheDesignedRes
   const VehicleParameters vehicle;
   const FlatTrajectory reference = flatquad::testing::rest_to_rest_trajectory(
       Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(5, 11, 0), 5.0);
-  PlantOptions plant;
-  plant.arm_length_error = 0.4;
-  plant.disturbance = [](double t) {
-    Disturbance d = Disturbance::Zero();
-    d[0] = d[1] = d[2] = std::cos(2.0 * t) + 1.0;
-    return d;
-  };
+  PlantOptions plant = flatquad::testing::simulation_one_plant();
   const FeedbackGains K;
   const Eigen::Matrix4d Hx = companion_matrix(K.x);
   double bound = 0.0;  // the designed response's 3-D peak (x and y alike)

@@ -8,6 +8,7 @@
 
 #include "flat_test_trajectories.hpp"
 #include "flatquad/flatness/flat_jet.hpp"
+#include "flatquad/simulation/plant_options.hpp"
 #include "flatquad/spline/knot_vector.hpp"
 #include "flatquad/trajectory/flat_trajectory.hpp"
 
@@ -81,6 +82,19 @@ inline FlatTrajectory curved_trajectory(double tf) {
     cp[2][i] = zs[i];
   }
   return FlatTrajectory(knots, cp, 0.0, tf);
+}
+
+/// The plant of the paper's Simulation 1 (Sec. 7.1): the arm 40 % longer than the controllers
+/// know, d_x = d_y = d_z = cos(2 t) + 1 N, no torque disturbance.
+inline PlantOptions simulation_one_plant() {
+  PlantOptions plant;
+  plant.arm_length_error = 0.4;
+  plant.disturbance = [](double t) {
+    Disturbance d = Disturbance::Zero();
+    d[0] = d[1] = d[2] = std::cos(2.0 * t) + 1.0;
+    return d;
+  };
+  return plant;
 }
 
 }  // namespace flatquad::testing
