@@ -9,9 +9,11 @@ packages=(
   coinor-libipopt-dev                  # flatquad::ipopt (Ipopt 3.11 with MUMPS)
   libnlopt-cxx-dev                     # flatquad::nlopt
   libsundials-dev                      # flatquad::cvode (SUNDIALS 6.4)
-  libyaml-cpp-dev libcli11-dev libmuparser-dev   # the command-line tools
+  libyaml-cpp-dev libcli11-dev libmuparser-dev nlohmann-json3-dev   # the command-line tools
   libgtest-dev libbenchmark-dev        # tests and benchmarks
   python3 python3-matplotlib python3-pil   # figures, the animated GIF (Pillow writer)
+  python3-dev python3-venv pybind11-dev python3-numpy   # the Python package (docs/python.md)
+  python3-pytest python3-yaml          # its tests
   clang libclang-rt-14-dev             # libFuzzer targets
   clang-format                         # the format check (scripts/check_format.sh)
 )

@@ -186,7 +186,7 @@ std::string replan_segments_csv(const ReplanRun& run) {
   return out;
 }
 
-void write_replan_json(JsonWriter& j, const ReplanSpec& spec, const ReplanRun& run) {
+Json replan_json(const ReplanSpec& spec, const ReplanRun& run) {
   int updates = 0, solved = 0, accepted = 0, rejected = 0, kept = 0;
   for (const ReplanRecord& rec : run.records) {
     const ReplanResult& r = rec.result;
@@ -199,42 +199,33 @@ void write_replan_json(JsonWriter& j, const ReplanSpec& spec, const ReplanRun& r
     }
   }
   const std::vector<double> lat = solved_latencies(run);
-  j.begin_object();
-  j.key("rate").value(spec.rate);
-  j.key("horizon").value(spec.horizon);
-  j.key("solver").value(spec.solver);
-  j.key("sensing_radius").value(spec.sensing_radius);
-  j.key("latency").value(spec.latency);
-  j.key("updates").value(updates);
-  j.key("solved").value(solved);
-  j.key("accepted").value(accepted);
-  j.key("rejected").value(rejected);
-  j.key("kept").value(kept);
-  j.key("segments").value(static_cast<long long>(run.reference.segments().size()));
-  j.key("latency_p50_seconds").value(percentile(lat, 0.50));
-  j.key("latency_p95_seconds").value(percentile(lat, 0.95));
-  j.key("latency_p99_seconds").value(percentile(lat, 0.99));
-  j.key("latency_max_seconds").value(lat.empty() ? std::nan("") : lat.back());
-  j.key("sightings").begin_array();
-  for (const Sighting& s : run.sightings) {
-    j.begin_object();
-    j.key("obstacle").value(s.obstacle);
-    j.key("t").value(s.t);
-    j.end_object();
-  }
-  j.end_array();
-  j.key("frozen_plan");
+  Json sightings = Json::array();
+  for (const Sighting& s : run.sightings)
+    sightings.push_back({{"obstacle", s.obstacle}, {"t", s.t}});
+  Json frozen = nullptr;
   if (run.has_frozen) {
-    j.begin_object();
-    j.key("clearance").value(run.frozen_clearance);
-    j.key("obstacle").value(run.frozen_obstacle);
-    j.key("t").value(run.frozen_time);
-    j.key("collides").value(run.frozen_clearance < 0.0);
-    j.end_object();
-  } else {
-    j.null();
+    frozen = {{"clearance", run.frozen_clearance},
+              {"obstacle", run.frozen_obstacle},
+              {"t", run.frozen_time},
+              {"collides", run.frozen_clearance < 0.0}};
   }
-  j.end_object();
+  return {{"rate", spec.rate},
+          {"horizon", spec.horizon},
+          {"solver", spec.solver},
+          {"sensing_radius", spec.sensing_radius},
+          {"latency", spec.latency},
+          {"updates", updates},
+          {"solved", solved},
+          {"accepted", accepted},
+          {"rejected", rejected},
+          {"kept", kept},
+          {"segments", static_cast<long long>(run.reference.segments().size())},
+          {"latency_p50_seconds", percentile(lat, 0.50)},
+          {"latency_p95_seconds", percentile(lat, 0.95)},
+          {"latency_p99_seconds", percentile(lat, 0.99)},
+          {"latency_max_seconds", lat.empty() ? std::nan("") : lat.back()},
+          {"sightings", std::move(sightings)},
+          {"frozen_plan", std::move(frozen)}};
 }
 
 std::string replan_report_text(const ReplanSpec& spec, const ReplanRun& run) {

@@ -11,11 +11,10 @@
 #include "flatquad/planning/plan_result.hpp"
 #include "flatquad/planning/replanner.hpp"
 #include "flatquad/trajectory/spliced_trajectory.hpp"
+#include "json_output.hpp"
 #include "scenario.hpp"
 
 namespace flatquad::cli {
-
-class JsonWriter;
 
 struct ReplanRecord {
   double planned_at = 0.0;  ///< when the replan starts [s] (its splice time is + latency)
@@ -74,7 +73,7 @@ std::string replan_obstacles_csv(const Scenario& scenario, const ReplanRun& run,
 std::string replan_segments_csv(const ReplanRun& run);
 
 /// summary.json's "replan" object.
-void write_replan_json(JsonWriter& j, const ReplanSpec& spec, const ReplanRun& run);
+Json replan_json(const ReplanSpec& spec, const ReplanRun& run);
 
 /// One line for stdout.
 std::string replan_report_text(const ReplanSpec& spec, const ReplanRun& run);

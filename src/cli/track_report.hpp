@@ -9,10 +9,9 @@
 #include "flatquad/simulation/closed_loop.hpp"
 #include "flatquad/simulation/flown_path_clearance.hpp"
 #include "flatquad/trajectory/flat_trajectory.hpp"
+#include "json_output.hpp"
 
 namespace flatquad::cli {
-
-class JsonWriter;
 
 /// The columns of track_<name>.csv, in order.
 inline const std::vector<std::string> kTrackCsvColumns{
@@ -44,6 +43,15 @@ struct TrackOutcome {
 inline const std::vector<std::string> kTrackEstimateColumns{"dx_hat", "dy_hat", "dz_hat",
                                                             "dtheta_hat", "dphi_hat"};
 
+/// The columns of track_<name>.csv for `controller`: kTrackCsvColumns, then
+/// kTrackEstimateColumns when it carries an observer.
+std::vector<std::string> track_csv_columns(ControllerKind controller);
+
+/// One row of it: the sample's values in the order of track_csv_columns(controller), the
+/// estimates in the vehicle's disturbance units.
+std::vector<double> track_csv_row(const TrackingSample& s, ControllerKind controller,
+                                  const VehicleParameters& vehicle);
+
 /// track_<name>.csv text: the output samples of the run (up to where it stopped).
 std::string track_csv(const SimulationResult& result);
 
@@ -57,6 +65,6 @@ std::string track_csv(const SimulationResult& result, ControllerKind controller,
 std::string track_table(const std::vector<TrackOutcome>& outcomes);
 
 /// One controller's entry of summary.json.
-void write_outcome_json(JsonWriter& json, const TrackOutcome& outcome);
+Json outcome_json(const TrackOutcome& outcome);
 
 }  // namespace flatquad::cli
