@@ -36,5 +36,6 @@ sed 's/control_rate: continuous/control_rate: 500/' scenarios/paper-sim2-min-tim
   --plan "$out/paper-sim2-min-time/plan.json" -o "$out/observer-sweep/paper-sim2-min-time.json"
 "$python" scripts/observer_sweep.py --track "$track" --scenario scenarios/paper-sim1-hover.yaml \
   --plan "$out/paper-sim1/plan.json" -o "$out/observer-sweep/paper-sim1-hover.json"
-"$python" scripts/report_tables.py "$mode" --out "$out" docs/controllers.md docs/reproduction.md
+"$python" scripts/report_tables.py "$mode" --out "$out" docs/controllers.md docs/reproduction.md \
+  docs/replanning.md
 if [[ "$mode" == --check ]]; then echo "regenerate_docs: tables checked"; else echo "regenerate_docs: tables rewritten"; fi

@@ -12,6 +12,9 @@ KIND ARGS say what to draw it from (paths relative to the repository's root):
   tracking DIR        one row per controller from DIR/summary.json (flatquad-track's summary)
   planning DIR,DIR..  one row per plan from each DIR/plan.json (flatquad-plan's summary)
   sweep FILE          the observer bandwidth table from scripts/observer_sweep.py's JSON
+  replanning DIR      the replanning counts and clearances of DIR/summary.json and
+                      DIR/replans.csv (flatquad-track with track.replan; timings are left out:
+                      they are the benchmarks' business, docs/performance.md)
 
 Paths that start with out/ name the main job's output directory: --out DIR reads them from DIR
 instead (FLATQUAD_OUT of scripts/main.sh).
@@ -131,7 +134,53 @@ def table_sweep(path):
     return "\n".join(rows) + "\n"
 
 
-KINDS = {"tracking": table_tracking, "planning": table_planning, "sweep": table_sweep}
+def table_replanning(directory):
+    s = load_json(os.path.join(directory, "summary.json"))
+    r = s["replan"]
+    full = resolve(os.path.join(directory, "replans.csv"))
+    try:
+        with open(full, encoding="utf-8") as f:
+            lines = [line.rstrip("\n").split(",") for line in f if line.strip()]
+    except OSError as e:
+        raise ReportError(f"{directory}/replans.csv: cannot read ({e.strerror})") from None
+    header, records = lines[0], [dict(zip(lines[0], row)) for row in lines[1:]]
+    for column in ("t", "accepted", "kept", "solves", "iterations", "rows", "predicted_rows"):
+        if column not in header:
+            raise ReportError(f"{directory}/replans.csv: no column '{column}'")
+    solved = [x for x in records[1:] if x["kept"] == "0" and x["status"] != "not attempted"]
+    rejected = [x for x in solved if x["accepted"] == "0"]
+    rows = ["| | |", "|---|---|"]
+    frozen = r.get("frozen_plan")
+    if frozen:
+        verdict = "it collides" if frozen["collides"] else "clear"
+        rows.append(f"| the plan made once at t0 for the obstacles where they start | clearance "
+                    f"{number(frozen['clearance'])} m to {frozen['obstacle']} at t = "
+                    f"{frozen['t']:.2f} s: {verdict} |")
+    sightings = ", ".join(f"{x['obstacle']} at t = {x['t']:.2f} s" for x in r["sightings"])
+    if sightings and math.isfinite(r["sensing_radius"] or math.inf):
+        rows.append(f"| sightings | {sightings} |")
+    rejected_at = (" at t = " + ", ".join(f"{float(x['t']):.2f}" for x in rejected) + " s"
+                   ) if rejected else ""
+    rows.append(f"| updates at {r['rate']:g} Hz | {r['updates']}: {r['solved']} solved "
+                f"({r['accepted']} accepted, {r['rejected']} rejected{rejected_at}), "
+                f"{r['kept']} kept |")
+    if solved:
+        solves = sum(int(x["solves"]) for x in solved)
+        iterations = sum(int(x["iterations"]) for x in solved)
+        one = sum(1 for x in solved if x["solves"] == "1")
+        most_rows = max(int(x["rows"]) for x in solved)
+        predicted = sum(int(x["predicted_rows"]) for x in solved)
+        rows.append(f"| solves of the solved updates | {solves} ({one} of {len(solved)} verified "
+                    f"or rejected after one solve), {iterations} iterations; at most {most_rows} "
+                    f"rows; {predicted} rows predicted before the first solve |")
+    clear = ", ".join(f"{c['name']} {number((c.get('clearance') or {}).get('min_distance'))} m"
+                      for c in s["controllers"])
+    rows.append(f"| flown path's smallest clearance to the obstacles where they are | {clear} |")
+    return "\n".join(rows) + "\n"
+
+
+KINDS = {"tracking": table_tracking, "planning": table_planning, "sweep": table_sweep,
+         "replanning": table_replanning}
 
 
 def generate(spec):

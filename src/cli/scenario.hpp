@@ -29,6 +29,9 @@ struct ReplanSpec {
   double sensing_radius =
       kUnbounded;        ///< obstacles known within this distance [m] of their surface
   double latency = 0.0;  ///< each plan is used this long after it is started [s]
+  /// A rejected replan is tried once more in the same update with this solver ("ipopt",
+  /// "nlopt"; "": none, the plan is kept).
+  std::string fallback;
 };
 
 /// The `track:` section (docs/scenario.md, "track").

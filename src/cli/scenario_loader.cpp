@@ -952,7 +952,8 @@ TrackSpec load_track(const YamlValue& v, const PlanningProblem* plan,
   if (auto i = m.find("integrator")) load_integrator(*i, &t);
   if (auto d = m.find("divergence_limit")) t.simulation.divergence_limit = d->positive();
   if (auto r = m.find("replan")) {
-    const YamlMap rm = r->map({"rate", "horizon", "solver", "sensing_radius", "latency"});
+    const YamlMap rm =
+        r->map({"rate", "horizon", "solver", "sensing_radius", "latency", "fallback"});
     t.replan.enabled = true;
     if (!plan) r->fail("replanning needs the scenario's plan section (the problem it replans)");
     if (auto x = rm.find("rate")) {
@@ -961,6 +962,10 @@ TrackSpec load_track(const YamlValue& v, const PlanningProblem* plan,
     }
     if (auto x = rm.find("horizon")) t.replan.horizon = x->positive();
     if (auto x = rm.find("solver")) t.replan.solver = x->choice({"ipopt", "nlopt"});
+    if (auto x = rm.find("fallback")) {
+      t.replan.fallback = x->choice({"ipopt", "nlopt", "none"});
+      if (t.replan.fallback == "none") t.replan.fallback.clear();
+    }
     if (auto x = rm.find("sensing_radius")) t.replan.sensing_radius = x->non_negative();
     if (auto x = rm.find("latency")) {
       t.replan.latency = x->non_negative();

@@ -70,10 +70,8 @@ ReplanRun run_replanning(const Scenario& scenario, const PlannerLog& log) {
   options.planner = scenario.planner;
   if (log) options.planner.log = log;
   options.window = spec.horizon;
-  // a rejected replan tries again with the plan's own solver (when the replans use another)
-  if (!spec.solver.empty() && spec.solver != truth.solver.name) {
-    options.fallback_solver = truth.solver.name;
-  }
+  // track.replan.fallback: a rejected replan tries once more with that solver
+  options.fallback_solver = spec.fallback;
   // the replans: their solver, and one replan period per solve at most (a replan that cannot
   // finish before the next one starts is rejected, the plan kept)
   const std::string solver = spec.solver;
@@ -147,7 +145,9 @@ std::string replans_csv(const ReplanRun& run) {
            (r.accepted ? "1" : "0") + "," + (r.kept ? "1" : "0") + "," + format_number(r.horizon) +
            "," + std::to_string(r.iterations) + "," + format_number(r.solve_seconds) + "," +
            format_number(r.wall_seconds) + "," + format_number(r.cost) + "," +
-           format_number(r.planned_clearance) + "," + std::to_string(r.known_obstacles) + "\n";
+           format_number(r.planned_clearance) + "," + std::to_string(r.known_obstacles) + "," +
+           std::to_string(r.solves) + "," + std::to_string(r.rows) + "," +
+           std::to_string(r.predicted_rows) + "," + (r.fallback ? "1" : "0") + "\n";
   }
   return out;
 }
@@ -214,6 +214,7 @@ Json replan_json(const ReplanSpec& spec, const ReplanRun& run) {
           {"solver", spec.solver},
           {"sensing_radius", spec.sensing_radius},
           {"latency", spec.latency},
+          {"fallback", spec.fallback.empty() ? "none" : spec.fallback},
           {"updates", updates},
           {"solved", solved},
           {"accepted", accepted},

@@ -62,7 +62,11 @@ inline const std::vector<std::string> kReplanCsvColumns{"t",
                                                         "wall_seconds",
                                                         "cost",
                                                         "planned_clearance",
-                                                        "known_obstacles"};
+                                                        "known_obstacles",
+                                                        "solves",
+                                                        "rows",
+                                                        "predicted_rows",
+                                                        "fallback"};
 
 /// replan_obstacles.csv: every obstacle's true centre at `rate` samples per second over
 /// [t0, tf], and whether the planner knew it then (columns t, obstacle, x, y, z, known).

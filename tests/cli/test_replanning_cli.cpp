@@ -46,7 +46,7 @@ TEST(ReplanningCli, MovingObstacleFliesClearWhereThePlanMadeOnceCollides) {
   std::getline(csv, line);
   EXPECT_EQ(line,
             "t,splice_t,status,accepted,kept,horizon,iterations,solve_seconds,wall_seconds,cost,"
-            "planned_clearance,known_obstacles");
+            "planned_clearance,known_obstacles,solves,rows,predicted_rows,fallback");
   int rows = 0;
   while (std::getline(csv, line)) ++rows;
   EXPECT_EQ(rows, rp["updates"].as<int>() + 1);
@@ -71,6 +71,7 @@ TEST(ReplanningCli, BadKeysExitTwoNamingTheKey) {
        "track.replan.sensing_radius"},
       {"replan: {rate: 20,", "replan: {rate: 20, latency: -0.1,", "track.replan.latency"},
       {"replan: {rate: 20,", "replan: {rate: 20, sensing: 2,", "track.replan.sensing"},
+      {"replan: {rate: 20,", "replan: {rate: 20, fallback: snopt,", "track.replan.fallback"},
       {kPath, "velocity: [.nan, 0, 0]", "plan.obstacles[0].motion.velocity[0]"},
       {kPath, "velocity: [1, .inf, 0]", "plan.obstacles[0].motion.velocity[1]"},
       {kPath, "velocity: [1, 2]", "plan.obstacles[0].motion.velocity"},

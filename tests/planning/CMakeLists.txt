@@ -24,4 +24,5 @@ endif()
 if(TARGET flatquad_compiled)
   # ~100 plans (seconds; minutes under the sanitizers): slow
   flatquad_add_test(test_replanner LABEL slow SOURCES test_replanner.cpp LIBS flatquad_compiled)
+  flatquad_add_test(test_replanner_rows LABEL slow SOURCES test_replanner_rows.cpp LIBS flatquad_compiled)
 endif()

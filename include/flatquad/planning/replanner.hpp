@@ -13,8 +13,11 @@
 // from the current reference mapped onto the new time span (a least-squares fit of the new
 // spline to its positions, exact when the reference is one polynomial piece of the same order)
 // and from the rows of the last accepted plan at their times (PlannerOptions::initial_rows, by
-// obstacle name for the obstacle rows). `obstacles` are the obstacles as known at t, moving with
-// their predicted motions (geometry/obstacle_motion.hpp).
+// obstacle name for the obstacle rows; obstacle rows only where the warm start still comes within
+// keep_rows_distance of the obstacle's margin, so idle rows do not pile up from replan to
+// replan), plus the rows the new problem's dense check flags on the warm start (predict_rows:
+// an obstacle that moved or appeared costs one solve instead of two). `obstacles` are the
+// obstacles as known at t, moving with their predicted motions (geometry/obstacle_motion.hpp).
 //
 // A plan that is not verified (solver failure, dense check failed, invalid problem) is rejected:
 // the last accepted plan stays the reference and the result says why. Deterministic: the same
@@ -29,6 +32,7 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -37,6 +41,7 @@
 #include <Eigen/QR>
 
 #include "flatquad/core/error.hpp"
+#include "flatquad/geometry/distance.hpp"
 #include "flatquad/geometry/superellipsoid.hpp"
 #include "flatquad/planning/constraint_set.hpp"
 #include "flatquad/planning/plan_result.hpp"
@@ -48,6 +53,7 @@
 #include "flatquad/spline/collocation.hpp"
 #include "flatquad/spline/knot_vector.hpp"
 #include "flatquad/trajectory/flat_trajectory.hpp"
+#include "flatquad/trajectory/piecewise_polynomial_jet.hpp"
 #include "flatquad/trajectory/spliced_trajectory.hpp"
 
 namespace flatquad {
@@ -63,6 +69,24 @@ struct ReplannerOptions {
   /// Warm start from the current reference and the last plan's rows (false: cold starts from
   /// the straight line, for comparison).
   bool warm_start = true;
+  /// With warm_start: impose rows, from the first solve, wherever the new problem's dense check
+  /// (the known obstacles at their predicted positions) fails on the current reference: the
+  /// check keep_valid_plan has just run, or (keep_valid_plan off) one run on the mapped warm
+  /// start. An obstacle that moved or appeared then often costs one solve instead of two.
+  /// Changes how fast, never what is verified.
+  bool predict_rows = true;
+  /// Predicted obstacle rows: the peaks and every this many points of each violated run of the
+  /// dense grid (0: verify.points_per_interval / 10, as refinement_stride does for the other
+  /// families). Fewer rows than the refinement imposes after a solve (every violated point):
+  /// enough for a first solve to find its way around, and the solver's time grows with the
+  /// rows; the dense check after the solve adds any row still missing.
+  int predicted_obstacle_stride = 0;
+  /// With warm_start: the last plan's obstacle rows are kept only where the warm start comes
+  /// within this distance [m] of the obstacle's margin-inflated surface at the row's time (the
+  /// obstacle where it is now predicted); farther rows are idle and would pile up from replan
+  /// to replan. Infinity keeps every row. Rows left out come back through the dense check if
+  /// they were needed (one more solve).
+  double keep_rows_distance = 0.02;
   /// Keep the current reference when it still passes the dense check of the new problem (the
   /// known obstacles at their predicted positions) over [t, end]: no solve, and a world that
   /// has not changed flies the first plan bit for bit. false: solve at every update.
@@ -90,7 +114,9 @@ struct ReplanResult {
   std::string message;  ///< the planner's message, or why nothing was planned
   int iterations = 0;   ///< solver iterations, all solves
   int solves = 0;
-  double cost = 0.0;  ///< the plan's objective
+  int rows = 0;            ///< inequality rows of the last solve's NLP
+  int predicted_rows = 0;  ///< rows imposed from the first solve by predict_rows
+  double cost = 0.0;       ///< the plan's objective
   /// The planned path's smallest Euclidean clearance to the known obstacles at their predicted
   /// positions [m] (infinity without obstacles).
   double planned_clearance = kUnbounded;
@@ -110,6 +136,10 @@ class Replanner {
     require(!base_.horizon.free, "replanner: expected a fixed horizon (the arrival time)");
     require(options_.window > 0.0, "replanner window: expected a positive duration [s]");
     require(options_.min_horizon > 0.0, "replanner min_horizon: expected a positive duration [s]");
+    require(options_.predicted_obstacle_stride >= 0,
+            "replanner predicted_obstacle_stride: expected >= 0 (0: auto)");
+    require(options_.keep_rows_distance >= 0.0,
+            "replanner keep_rows_distance: expected a non-negative distance [m]");
     arrival_ = base_.t0 + base_.horizon.duration;
   }
 
@@ -169,17 +199,31 @@ class Replanner {
       p.goal.velocity = goal.col(1);
     }
     p.obstacles = obstacles;
-    if (options_.keep_valid_plan && reference_still_verified(p)) {
-      r.kept = true;
-      r.status = PlanStatus::kVerified;
-      r.horizon = p.horizon.duration;
-      r.message = "kept the current plan: it still passes the dense check";
-      return finish(r, begin);
+    const std::vector<double> grid = dense_grid_of(p);
+    std::optional<DenseCheck> reference_check;
+    if (options_.keep_valid_plan) {
+      reference_check = check_reference(p, grid);
+      if (reference_check->report.passed) {
+        r.kept = true;
+        r.status = PlanStatus::kVerified;
+        r.horizon = p.horizon.duration;
+        r.message = "kept the current plan: it still passes the dense check";
+        return finish(r, begin);
+      }
     }
     PlannerOptions o = options_.planner;
     if (options_.warm_start) {
       o.initial_trajectory = mapped_reference(p);
-      o.initial_rows = mapped_rows(p);
+      o.initial_rows = mapped_rows(p, *o.initial_trajectory);
+      if (options_.predict_rows) {
+        if (!reference_check) {
+          reference_check = check_dense_grid(p, constraint_families(p), *o.initial_trajectory, grid,
+                                             p.verify.tolerance, /*report_clearance=*/false);
+        }
+        const std::size_t mapped = o.initial_rows.size();
+        add_predicted_rows(p, *reference_check, grid, &o.initial_rows);
+        r.predicted_rows = static_cast<int>(o.initial_rows.size() - mapped);
+      }
     }
     run(p, o, r, begin, false);
     return r;
@@ -220,6 +264,7 @@ class Replanner {
     r.message = result.message;
     r.iterations = result.total_iterations;
     r.solves = result.solves;
+    r.rows = static_cast<int>(result.row_sites.size());
     r.cost = result.objective;
     r.planned_clearance = result.verification.min_obstacle_clearance;
     r.solve_seconds = result.solve_seconds;
@@ -229,9 +274,11 @@ class Replanner {
     if (r.accepted) {
       if (first) {
         reference_ = SplicedTrajectory(result.trajectory.bspline());
+        pieces_.clear();
       } else {
         reference_.splice(result.trajectory.bspline(), p.t0);
       }
+      pieces_.emplace_back(result.trajectory.bspline());
       planned_ = p;
       last_plan_ = std::move(result);
     } else if (r.message.empty()) {
@@ -240,19 +287,57 @@ class Replanner {
     finish(r, begin);
   }
 
-  // The dense check of p (its collocation grid on [t0, t0 + T]) on the current reference.
-  bool reference_still_verified(const PlanningProblem& p) const {
-    const std::vector<ConstraintFamily> families = constraint_families(p);
+  // p's dense grid (its collocation grid on [t0, t0 + T], normalized times).
+  static std::vector<double> dense_grid_of(const PlanningProblem& p) {
     const Eigen::VectorXd taus = collocation_points(p.collocation.points, p.collocation.nodes);
-    const std::vector<double> grid = dense_grid(
-        std::vector<double>(taus.data(), taus.data() + taus.size()), p.verify.points_per_interval);
+    return dense_grid(std::vector<double>(taus.data(), taus.data() + taus.size()),
+                      p.verify.points_per_interval);
+  }
+
+  // The dense check of p on the current reference on p's dense grid, each segment evaluated by
+  // its polynomial pieces (as the planner's own check evaluates a plan).
+  DenseCheck check_reference(const PlanningProblem& p, const std::vector<double>& grid) const {
     const double t0 = p.t0, T = p.horizon.duration;
     const auto to_time = [t0, T](double tau) { return t0 + 0.5 * (tau + 1.0) * T; };
-    const DenseCheck check = check_dense_grid_on(
-        p, families,
-        [&](double tau, const std::array<int, 3>&) { return reference_.jet<4>(to_time(tau)); },
-        to_time, grid, p.verify.tolerance);
-    return check.report.passed;
+    const auto jet_at = [&](double tau, const std::array<int, 3>& order) {
+      const double t = to_time(tau);
+      const PiecewisePolynomialJet& piece = pieces_[reference_.segment_index_at(t)];
+      return piece.jet_at_tau(piece.to_tau(t), order);
+    };
+    return check_dense_grid_on(p, constraint_families(p), jet_at, to_time, grid,
+                               p.verify.tolerance);
+  }
+
+  // Rows where `check` (p's dense check of the reference or the warm start on `grid`) is
+  // violated: every peak, and every stride-th point of each violated run (obstacles:
+  // predicted_obstacle_stride; the others: the refinement's stride).
+  void add_predicted_rows(const PlanningProblem& p, const DenseCheck& check,
+                          const std::vector<double>& grid, std::vector<PlanRowSite>* rows) const {
+    const std::vector<ConstraintFamily> families = constraint_families(p);
+    const PlannerOptions& o = options_.planner;
+    const double t0 = p.t0, T = p.horizon.duration;
+    for (std::size_t f = 0; f < families.size() && f < check.violated.size(); ++f) {
+      if (families[f].on_control_points) continue;
+      const bool obstacle = families[f].kind == ConstraintFamilyKind::kObstacle;
+      const int automatic = std::max(1, p.verify.points_per_interval / 10);
+      const int stride =
+          obstacle ? (options_.predicted_obstacle_stride > 0 ? options_.predicted_obstacle_stride
+                                                             : automatic)
+                   : (o.refinement_stride > 0 ? o.refinement_stride : automatic);
+      for (double tau : check.violation_peaks[f]) {
+        rows->push_back({static_cast<int>(f), t0 + 0.5 * (tau + 1.0) * T});
+      }
+      int previous = -2, in_run = 0;
+      for (double tau : check.violated[f]) {
+        const int g =
+            static_cast<int>(std::lower_bound(grid.begin(), grid.end(), tau) - grid.begin());
+        in_run = (g == previous + 1) ? in_run + 1 : 0;
+        previous = g;
+        if (in_run % stride == 0) {
+          rows->push_back({static_cast<int>(f), t0 + 0.5 * (tau + 1.0) * T});
+        }
+      }
+    }
   }
 
   // The current reference on [p.t0, p.t0 + T] as a spline of the problem's knots: least squares
@@ -280,7 +365,8 @@ class Replanner {
 
   // The last accepted plan's rows inside the new span, with their families renumbered for the
   // new problem (obstacles by name; the other families keep their order after the obstacles).
-  std::vector<PlanRowSite> mapped_rows(const PlanningProblem& p) const {
+  std::vector<PlanRowSite> mapped_rows(const PlanningProblem& p,
+                                       const FlatTrajectory& guess) const {
     std::vector<PlanRowSite> rows;
     const std::vector<ConstraintFamily> old_families = constraint_families(planned_);
     const std::vector<ConstraintFamily> new_families = constraint_families(p);
@@ -307,6 +393,15 @@ class Replanner {
       if (family >= 0 && static_cast<std::size_t>(family) < new_families.size() &&
           new_families[static_cast<std::size_t>(family)].kind ==
               old_families[static_cast<std::size_t>(row.family)].kind) {
+        const ConstraintFamily& fam = new_families[static_cast<std::size_t>(family)];
+        if (fam.kind == ConstraintFamilyKind::kObstacle &&
+            options_.keep_rows_distance < kUnbounded && fam.index >= 0 &&
+            static_cast<std::size_t>(fam.index) < p.obstacles.size()) {
+          const Superellipsoid ob = p.obstacles[static_cast<std::size_t>(fam.index)].at(row.time);
+          const double d = signed_distance(constraint_surface(ob, p.safety_margin),
+                                           guess.jet<0>(row.time).col(0));
+          if (!(d <= options_.keep_rows_distance)) continue;
+        }
         rows.push_back({family, row.time});
       }
     }
@@ -318,7 +413,8 @@ class Replanner {
   double arrival_ = 0.0;
   int updates_ = 0;
   SplicedTrajectory reference_;
-  PlanningProblem planned_;  ///< the problem of the last accepted plan
+  std::vector<PiecewisePolynomialJet> pieces_;  ///< reference_'s segments as polynomial pieces
+  PlanningProblem planned_;                     ///< the problem of the last accepted plan
   PlanResult last_plan_;
 };
 

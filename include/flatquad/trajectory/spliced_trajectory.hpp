@@ -50,17 +50,21 @@ class SplicedTrajectory {
   /// The end of the newest segment (the goal's arrival time of the last replan).
   double tf() const { return segments_.back().trajectory.tf(); }
 
-  /// The segment that is the reference at t.
-  const Segment& segment_at(double t) const noexcept {
+  /// The index in segments() of the segment that is the reference at t: the newest one that
+  /// has begun and not ended at t, else the newest one that has begun, else the first.
+  std::size_t segment_index_at(double t) const noexcept {
     for (std::size_t k = segments_.size(); k-- > 0;) {
       const Segment& s = segments_[k];
-      if (s.begin <= t && t <= s.trajectory.tf()) return s;
+      if (s.begin <= t && t <= s.trajectory.tf()) return k;
     }
     for (std::size_t k = segments_.size(); k-- > 0;) {
-      if (segments_[k].begin <= t) return segments_[k];
+      if (segments_[k].begin <= t) return k;
     }
-    return segments_.front();
+    return 0;
   }
+
+  /// The segment that is the reference at t.
+  const Segment& segment_at(double t) const noexcept { return segments_[segment_index_at(t)]; }
 
   template <int MaxDerivative = 4>
   FlatJetN<MaxDerivative> jet(double t) const {
