@@ -9,6 +9,7 @@
 
 #include "allocation_counter.hpp"
 #include "derivative_check.hpp"
+#include "flat_nlp_fixture.hpp"
 #include "flatquad/flatness/flatness_map.hpp"
 #include "flatquad/planning/constraint_set.hpp"
 #include "flatquad/planning/detail/gauss_legendre.hpp"
@@ -23,25 +24,12 @@ namespace {
 using namespace flatquad;
 namespace fqt = flatquad::testing;
 
-std::vector<double> cgl(int n) {
-  const Eigen::VectorXd t = chebyshev_gauss_lobatto_points(n);
-  return std::vector<double>(t.data(), t.data() + t.size());
-}
+using fqt::cgl;
 
 // An NLP of `p` with every family at every collocation point, at the straight-line guess.
-struct Built {
-  std::unique_ptr<FlatPlanningNlp> nlp;
-  Eigen::VectorXd x0;
-};
+using Built = fqt::BuiltFlatNlp;
 Built build(const PlanningProblem& p, const FlatNlpOptions& options = {}) {
-  Built b;
-  const auto families = constraint_families(p);
-  b.nlp =
-      std::make_unique<FlatPlanningNlp>(p, all_sites(families, cgl(p.collocation.points)), options);
-  const auto alpha =
-      fit_control_points(p, b.nlp->knots(), straight_line_path(p), p.horizon.duration);
-  b.x0 = b.nlp->pack(alpha, p.horizon.duration);
-  return b;
+  return fqt::build_flat_nlp(p, options);
 }
 
 State boundary_as_state(const BoundaryState& s) {
@@ -153,20 +141,7 @@ TEST_P(FlatNlpDerivatives, MatchCentralFiniteDifferences) {
   if (which == 3) p.cost.kind = CostKind::kMinTime;
   if (which == 4) p.cost = CostSpec{CostKind::kMinDerivative, 4, {4, 1, 1}, 8};
   if (which == 5) p.spline = SplineSpec{4, 8, 5};
-  const Built b = build(p, o);
-  std::mt19937 rng(100 + which);
-  std::normal_distribution<double> n01;
-  Eigen::VectorXd x = b.x0;
-  for (int j = 0; j < x.size(); ++j) x[j] += 0.05 * n01(rng) * std::max(1.0, std::abs(x[j]));
-  if (b.nlp->free_horizon()) x[x.size() - 1] = 5.3;
-  Eigen::VectorXd lambda(b.nlp->num_constraints());
-  for (int i = 0; i < lambda.size(); ++i) lambda[i] = n01(rng);
-  const fqt::DerivativeErrors e = fqt::check_derivatives(*b.nlp, x, 0.7, lambda);
-  EXPECT_LT(e.gradient, 1e-6);
-  EXPECT_LT(e.jacobian, 1e-6) << e.worst_jacobian;
-  EXPECT_LT(e.jacobian_outside_pattern, 1e-9);
-  EXPECT_LT(e.hessian, 1e-5) << e.worst_hessian;
-  EXPECT_LT(e.hessian_outside_pattern, 1e-5);
+  fqt::expect_derivatives_match_finite_differences(build(p, o), static_cast<unsigned>(100 + which));
 }
 
 INSTANTIATE_TEST_SUITE_P(Problems, FlatNlpDerivatives, ::testing::Range(0, 6));
