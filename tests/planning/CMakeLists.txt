@@ -20,6 +20,8 @@ endif()
 if(TARGET flatquad_compiled)
   flatquad_add_test(test_moving_obstacles LABEL fast SOURCES test_moving_obstacles.cpp
     LIBS flatquad_compiled)
+  flatquad_add_test(test_guess_through_centre LABEL fast SOURCES test_guess_through_centre.cpp
+    LIBS flatquad_compiled)
 endif()
 if(TARGET flatquad_compiled)
   # ~100 plans (seconds; minutes under the sanitizers): slow

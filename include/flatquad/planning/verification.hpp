@@ -63,7 +63,9 @@ struct DenseObstacle {
     }
     if (!logarithmic) return h;
     const double level = level_set.surface().level;
-    return std::log(h + level) - std::log(level);
+    const double sum = h + level;  // the NLP row's floor near the centre (point_functions.hpp)
+    if (!(sum > kLogFloor * level)) return std::log(kLogFloor);
+    return std::log(sum) - std::log(level);
   }
 };
 

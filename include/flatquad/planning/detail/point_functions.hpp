@@ -48,6 +48,9 @@ enum class PointFunctionKind {
 inline constexpr int kMaxPointEntries = 9;
 
 /// A point function with its parameters. Cheap to copy; evaluation never allocates or throws.
+/// The logarithmic obstacle row's floor, relative to the level (see evaluate_point_function).
+inline constexpr double kLogFloor = 1e-12;
+
 struct PointFunction {
   PointFunctionKind kind = PointFunctionKind::kLinear;
   // kLinear: value = sum_i coefficients[i] * jet(entries[i]), i < linear_terms
@@ -193,9 +196,15 @@ S evaluate_point_function(const PointFunction& f, const S* e, const VehicleParam
     case PointFunctionKind::kObstacle: {
       const S h = level_set(f.surface, e[0], e[1], e[2]);
       if (!f.logarithmic) return h;
-      // log(L + level) - log(level): the same sign and zero set as h, better scaled
+      // log(L + level) - log(level): the same sign and zero set as h, better scaled. At the
+      // obstacle's centre L + level = 0 and the log is -inf (a first guess through a centre, a
+      // moving obstacle crossing the straight line at a collocation time): below
+      // kLogFloor * level the row is the constant log(kLogFloor), violated, with zero
+      // derivatives (its neighbours push the path out).
       using std::log;
-      return log(h + f.surface.level) - std::log(f.surface.level);
+      const S sum = h + f.surface.level;
+      if (!(autodiff::value_of(sum) > kLogFloor * f.surface.level)) return S(std::log(kLogFloor));
+      return log(sum) - std::log(f.surface.level);
     }
     case PointFunctionKind::kLift:
       return e[0] + g;
