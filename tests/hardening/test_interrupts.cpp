@@ -9,8 +9,10 @@
 #include <signal.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <string>
 #include <thread>
@@ -91,16 +93,22 @@ class Interrupts : public ::testing::TestWithParam<int> {
  protected:
   Tool tool() const { return GetParam() == 0 ? plan_tool() : track_tool(); }
 
-  /// An uninterrupted run: the NEW outputs and how long it took.
+  /// Uninterrupted runs: the NEW outputs and how long the fastest of three took (the signals'
+  /// delays are fractions of it: a slow reference run on a loaded machine would otherwise put
+  /// most signals after the end of the runs that follow).
   void reference_run(const Tool& t) {
-    TempDir dir("interrupt-reference");
-    TempDir capture("capture");
-    prepare(dir, t);
-    const auto start = Clock::now();
-    const auto r = wait_command(start_command(t.argv, dir.path(), capture.path()), capture.path());
-    seconds_ = std::chrono::duration<double>(Clock::now() - start).count();
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-    for (const auto& o : t.outputs) new_[o] = read_file(dir / o);
+    seconds_ = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < 3; ++i) {
+      TempDir dir("interrupt-reference");
+      TempDir capture("capture");
+      prepare(dir, t);
+      const auto start = Clock::now();
+      const auto r =
+          wait_command(start_command(t.argv, dir.path(), capture.path()), capture.path());
+      seconds_ = std::min(seconds_, std::chrono::duration<double>(Clock::now() - start).count());
+      ASSERT_EQ(r.exit_code, 0) << r.err;
+      for (const auto& o : t.outputs) new_[o] = read_file(dir / o);
+    }
   }
 
   /// Every output is OLD or NEW; returns how many are NEW.
