@@ -20,15 +20,34 @@
 # a revision adds fields or files: the listing says which). Exit code 0 when everything both
 # sides wrote is identical, 1 otherwise, 2 for bad usage.
 #
+#   scripts/compare_outputs.sh --tolerance REL BASE_REV [OTHER_REV]
+#
+# compares plans instead of bytes (for a change that moves how the planner gets to its optimum,
+# not where it lands): each side builds flatquad-plan only and runs, for every scenario, just
+#
+#   flatquad-plan scenarios/S.yaml --summary S/plan.json
+#
+# then the two summaries must agree on the status and on the objective to REL relative
+# (|a - b| <= REL max(|a|, |b|, 1e-12)); a table gives both objectives, the relative difference
+# and both sides' total iterations and solves. Exit code 0 when every scenario agrees.
+#
 #   FLATQUAD_COMPARE_CACHE=DIR   keep the revision builds in DIR/<commit> and reuse them
 #   FLATQUAD_COMPARE_KEEP=1      keep the outputs (the script prints where they are)
 #   FLATQUAD_COMPARE_JOBS=N      build jobs (default 2)
 set -euo pipefail
 
 usage() {
-  sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//' >&2
+  sed -n '2,35p' "$0" | sed 's/^# \{0,1\}//' >&2
   exit 2
 }
+tolerance=""
+if [[ "${1:-}" == "--tolerance" ]]; then
+  [[ $# -ge 2 ]] || usage
+  tolerance=$2
+  shift 2
+  python3 -c "import sys; t = float(sys.argv[1]); sys.exit(0 if t >= 0 else 1)" "$tolerance" 2>/dev/null ||
+    { echo "compare_outputs: --tolerance: expected a relative tolerance >= 0, got '$tolerance'" >&2; exit 2; }
+fi
 [[ $# -ge 1 && $# -le 2 && "$1" != -* ]] || usage
 
 repo=$(git -C "$(dirname "$0")/.." rev-parse --show-toplevel)
@@ -58,7 +77,9 @@ configure_and_build() {  # source dir, build dir
       -DFLATQUAD_BUILD_EXAMPLES=OFF -DFLATQUAD_BUILD_BENCH=OFF -DFLATQUAD_INSTALL=OFF >"$2.configure.log" 2>&1 ||
       { cat "$2.configure.log" >&2; return 1; }
   fi
-  nice -n 10 cmake --build "$2" -j "$jobs" --target flatquad-plan flatquad-track >"$2.build.log" 2>&1 ||
+  local targets=(flatquad-plan flatquad-track)
+  [[ -z "$tolerance" ]] || targets=(flatquad-plan)
+  nice -n 10 cmake --build "$2" -j "$jobs" --target "${targets[@]}" >"$2.build.log" 2>&1 ||
     { tail -40 "$2.build.log" >&2; return 1; }
 }
 
@@ -90,6 +111,15 @@ run_side() {
   for s in "${scenarios[@]}"; do
     name=$(basename "$s" .yaml)
     mkdir -p "$out/$name"
+    if [[ -n "$tolerance" ]]; then
+      (
+        cd "$out"
+        set +e
+        "$plan" "scenarios/$name.yaml" --summary "$name/plan.json" >"$name/plan.stdout" 2>"$name/plan.stderr"
+        echo $? >"$name/plan.exit"
+      )
+      continue
+    fi
     (
       cd "$out"
       set +e
@@ -152,6 +182,43 @@ echo "compare_outputs: running ${#scenarios[@]} scenarios on $base_label" >&2
 run_side "$base_src" "$base_build" "$work/base"
 echo "compare_outputs: running ${#scenarios[@]} scenarios on $head_label" >&2
 run_side "$head_src" "$head_build" "$work/head"
+
+if [[ -n "$tolerance" ]]; then
+  python3 - "$work" "$tolerance" "$base_label" "$head_label" "${scenarios[@]}" <<'EOF'
+import json, os, sys
+work, tol, base_label, head_label = sys.argv[1], float(sys.argv[2]), sys.argv[3], sys.argv[4]
+names = [s[:-5] for s in sys.argv[5:]]
+def load(side, name):
+    try:
+        with open(os.path.join(work, side, name, "plan.json"), encoding="utf-8") as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
+bad = 0
+print(f"| scenario | status | objective {base_label} | objective {head_label} | relative difference "
+      f"| iterations (solves) {base_label} | iterations (solves) {head_label} |")
+print("|---|---|---|---|---|---|---|")
+for name in names:
+    a, b = load("base", name), load("head", name)
+    if a is None or b is None:
+        where = "either side" if a is None and b is None else (base_label if a is None else head_label)
+        print(f"| {name} | no summary from {where} | | | | | |")
+        bad += 0 if a is None and b is None else 1
+        continue
+    fa, fb = a["objective"], b["objective"]
+    rel = abs(fa - fb) / max(abs(fa), abs(fb), 1e-12)
+    ok = a["status"] == b["status"] and rel <= tol
+    bad += 0 if ok else 1
+    status = a["status"] if a["status"] == b["status"] else f"{a['status']} / {b['status']}"
+    count = lambda j: f"{j['solver']['total_iterations']} ({j['solver']['solves']})"
+    print(f"| {name} | {status} | {fa:.10g} | {fb:.10g} | {rel:.2e}{'' if ok else ' DIFFERS'} "
+          f"| {count(a)} | {count(b)} |")
+print(f"compare_outputs: {base_label} vs {head_label}: {len(names) - bad} of {len(names)} "
+      f"scenarios agree to {tol:g} relative")
+sys.exit(1 if bad else 0)
+EOF
+  exit $?
+fi
 
 differ=0 same=0 only=0
 while IFS= read -r f; do

@@ -366,6 +366,7 @@ Json plan_summary_document(const Scenario& scenario, const PlanResult& r, const 
                  {"iterations", r.solve.iterations},
                  {"solves", r.solves},
                  {"total_iterations", r.total_iterations},
+                 {"starts_abandoned", r.starts_abandoned},
                  {"max_constraint_violation", r.solve.max_constraint_violation}};
   j["objective"] = r.objective;
   j["horizon"] = r.horizon;

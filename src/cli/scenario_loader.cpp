@@ -447,10 +447,11 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
              "collocation", "start", "goal", "bounds", "obstacles", "safety_margin", "method",
              "initial_guess", "solver", "verify", "screening"});
   if (auto sc = m.find("screening")) {
-    const YamlMap sm = sc->map({"obstacle_distance", "lift"});
+    const YamlMap sm = sc->map({"obstacle_distance", "lift", "predict_rows"});
     if (auto d = sm.find("obstacle_distance"))
       tuning->obstacle_screening_distance = d->non_negative();
     if (auto l = sm.find("lift")) tuning->screen_lift = l->boolean();
+    if (auto r = sm.find("predict_rows")) tuning->predict_rows = r->boolean();
   }
   PlanningProblem p;
   p.name = name;
@@ -534,7 +535,8 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
     }
   }
   if (auto ig = m.find("initial_guess")) {
-    const YamlMap gm = ig->map({"kind", "waypoints", "multi_start", "seed"});
+    const YamlMap gm = ig->map({"kind", "waypoints", "multi_start", "seed", "abandon_margin"});
+    if (auto a = gm.find("abandon_margin")) tuning->abandon_start_margin = a->non_negative();
     if (auto w = gm.find("waypoints")) {
       for (const auto& item : w->items(1, limits::kMaxWaypoints)) {
         p.initial_guess.waypoints.push_back(vec3(item));
@@ -542,9 +544,11 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
       p.initial_guess.kind = InitialGuessKind::kWaypoints;
     }
     if (auto kind = gm.find("kind")) {
-      const bool waypoints = kind->choice({"straight_line", "waypoints"}) == "waypoints";
-      p.initial_guess.kind =
-          waypoints ? InitialGuessKind::kWaypoints : InitialGuessKind::kStraightLine;
+      const std::string k = kind->choice({"straight_line", "waypoints", "obstacle_free"});
+      const bool waypoints = k == "waypoints";
+      p.initial_guess.kind = waypoints              ? InitialGuessKind::kWaypoints
+                             : k == "obstacle_free" ? InitialGuessKind::kObstacleFree
+                                                    : InitialGuessKind::kStraightLine;
       if (waypoints && p.initial_guess.waypoints.empty()) {
         ig->fail("missing required key 'waypoints' (initial_guess.kind is waypoints)");
       }
@@ -583,8 +587,9 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
     }
   }
   if (auto vs = m.find("verify")) {
-    const YamlMap vm =
-        vs->map({"points_per_interval", "refine", "max_refinements", "tolerance", "on_violation"});
+    const YamlMap vm = vs->map({"points_per_interval", "refine", "max_refinements", "tolerance",
+                                "on_violation", "warm_start_multipliers"});
+    if (auto w = vm.find("warm_start_multipliers")) tuning->warm_start_multipliers = w->boolean();
     if (auto n = vm.find("points_per_interval")) {
       p.verify.points_per_interval = integer_in(*n, limits::kPointsPerInterval);
     }

@@ -111,6 +111,10 @@ TEST(DocumentedLimits, PlanKeys) {
   expect_in(guess, "multi_start", "| " + std::to_string(p.initial_guess.multi_start) + " |");
   expect_in(guess, "multi_start", range(lim::kMultiStart));
   expect_in(guess, "seed", "| " + std::to_string(p.initial_guess.seed) + " |");
+  const PlannerOptions o;
+  expect_in(guess, "abandon_margin", "| " + number(o.abandon_start_margin) + " |");
+  expect_in("### `verify`", "warm_start_multipliers",
+            std::string("| ") + (o.warm_start_multipliers ? "true" : "false") + " |");
 }
 
 TEST(DocumentedLimits, SolverAndVerifyKeys) {

@@ -25,3 +25,11 @@ if(TARGET flatquad_compiled)
   # ~100 plans (seconds; minutes under the sanitizers): slow
   flatquad_add_test(test_replanner LABEL slow SOURCES test_replanner.cpp LIBS flatquad_compiled)
 endif()
+if(TARGET flatquad_compiled)
+  flatquad_add_test(test_plan_speed LABEL fast SOURCES test_plan_speed.cpp LIBS flatquad_compiled)
+endif()
+if(TARGET flatquad_compiled)
+  # two multi-start plans of a 6-interval problem (seconds): slow
+  flatquad_add_test(test_abandoned_starts LABEL slow SOURCES test_abandoned_starts.cpp
+    LIBS flatquad_compiled)
+endif()

@@ -6,6 +6,9 @@
 //   arc length;
 // - detours: for every obstacle the straight line crosses, a waypoint beside it on the left or
 //   the right (horizontal normal of the line), one guess per combination (multi-start).
+// - the obstacle-free optimum: the control points that minimize the integral of |F^(k)|^2
+//   (k the cost's derivative order, 3 for the other costs) subject to the boundary conditions
+//   (B1)-(B6) and nothing else, a linear least-squares problem solved exactly (a KKT system).
 // Every path is turned into control points by a least-squares fit at many points, subject to the
 // boundary conditions (B1)-(B6) exactly (a small KKT system), so every guess meets them.
 #pragma once
@@ -23,6 +26,7 @@
 #include "flatquad/core/error.hpp"
 #include "flatquad/geometry/superellipsoid.hpp"
 #include "flatquad/planning/constraint_set.hpp"
+#include "flatquad/planning/detail/gauss_legendre.hpp"
 #include "flatquad/planning/planning_problem.hpp"
 #include "flatquad/spline/bspline.hpp"
 #include "flatquad/spline/knot_vector.hpp"
@@ -98,6 +102,73 @@ inline std::array<Eigen::VectorXd, 3> fit_control_points(const PlanningProblem& 
   const Eigen::VectorXd sol = K.completeOrthogonalDecomposition().solve(rhs);
   std::array<Eigen::VectorXd, 3> alpha;
   for (int a = 0; a < 3; ++a) alpha[static_cast<std::size_t>(a)] = sol.segment(a * nc, nc);
+  return alpha;
+}
+
+/// The derivative order of the obstacle-free guess: the cost's for a minimum-derivative cost,
+/// jerk (3) for minimum time and minimum effort.
+inline int obstacle_free_derivative_order(const PlanningProblem& problem) {
+  return problem.cost.kind == CostKind::kMinDerivative ? problem.cost.derivative_order : 3;
+}
+
+/// The obstacle-free optimum (InitialGuessKind::kObstacleFree): control points alpha (per axis)
+/// minimizing sum over axes of int_{-1}^{1} |d^k F / dtau^k|^2 dtau, k = `order`, subject to the
+/// boundary conditions (B1)-(B6) of `problem` for horizon `duration` exactly, and to nothing
+/// else (no obstacle, bound or lift row). With the horizon fixed, the minimum-derivative cost
+/// (P4) is this integral times a positive constant, so the result is the cost's minimizer over
+/// the spline when no inequality binds. Solved as one KKT system [Q C^T; C 0], Q integrated
+/// exactly by Gauss-Legendre (r - k points per knot interval). Throws Error when the boundary
+/// conditions cannot be met.
+inline std::array<Eigen::VectorXd, 3> obstacle_free_control_points(const PlanningProblem& problem,
+                                                                   const KnotVector& knots,
+                                                                   double duration, int order) {
+  require(duration > 0.0, "initial guess: expected a positive horizon");
+  require(order >= 1 && order <= 4, "initial guess: expected a derivative order in 1..4");
+  const int nc = knots.num_control_points(), r = knots.order(), k = order;
+  const int n = 3 * nc;
+  const QuadratureRule rule = composite_gauss_legendre(knots.breakpoints(), std::max(1, r - k));
+  Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(nc, nc);
+  std::vector<double> b(static_cast<std::size_t>(5 * r));
+  for (std::size_t q = 0; q < rule.nodes.size(); ++q) {
+    const int first = basis_derivatives(knots, rule.nodes[q], k, b.data());
+    for (int j = 0; j < r; ++j) {
+      for (int l = 0; l < r; ++l) {
+        Q(first + j, first + l) += rule.weights[q] * b[static_cast<std::size_t>(k * r + j)] *
+                                   b[static_cast<std::size_t>(k * r + l)];
+      }
+    }
+  }
+  const std::vector<BoundaryCondition> bcs = boundary_conditions(problem);
+  const BoundaryEquations eq = boundary_equations(bcs, knots, duration);
+  const int m = static_cast<int>(bcs.size());
+  // Q and every row of C scaled to a largest entry of 1 (the minimizer is the same): Q grows
+  // like (intervals)^(2k) and the rows of C like (2 / T)^j, and the decomposition's rank
+  // threshold must see neither.
+  const double q_max = Q.lpNorm<Eigen::Infinity>();
+  if (q_max > 0.0) Q /= q_max;
+  Eigen::MatrixXd C = eq.C;
+  Eigen::VectorXd d = eq.d;
+  for (int i = 0; i < m; ++i) {
+    const double c_max = C.row(i).lpNorm<Eigen::Infinity>();
+    if (c_max > 0.0) {
+      C.row(i) /= c_max;
+      d[i] /= c_max;
+    }
+  }
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(n + m, n + m);
+  for (int a = 0; a < 3; ++a) K.block(a * nc, a * nc, nc, nc) = Q;
+  K.topRightCorner(n, m) = C.transpose();
+  K.bottomLeftCorner(m, n) = C;
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n + m);
+  rhs.tail(m) = d;
+  const Eigen::VectorXd sol = K.completeOrthogonalDecomposition().solve(rhs);
+  const Eigen::VectorXd alpha_all = sol.head(n);
+  const double residual = (C * alpha_all - d).lpNorm<Eigen::Infinity>();
+  require(residual <= 1e-8 * (1.0 + d.lpNorm<Eigen::Infinity>()),
+          "initial guess: the boundary conditions cannot all be met (residual " +
+              std::to_string(residual) + ")");
+  std::array<Eigen::VectorXd, 3> alpha;
+  for (int a = 0; a < 3; ++a) alpha[static_cast<std::size_t>(a)] = alpha_all.segment(a * nc, nc);
   return alpha;
 }
 

@@ -88,6 +88,9 @@ struct PlanResult {
   nlp::SolveResult solve;  ///< the last NLP solve (status, solver words, iterations, ...)
   int solves = 0;          ///< 1 + refinement re-solves (+ multi-starts)
   int total_iterations = 0;
+  /// Multi-start: starts abandoned before their dense check held, because a solve ended above
+  /// the best verified plan by more than PlannerOptions::abandon_start_margin.
+  int starts_abandoned = 0;
   double setup_seconds = 0.0;  ///< building problems and structures
   double solve_seconds = 0.0;  ///< inside the solver, all solves
   double objective = 0.0;

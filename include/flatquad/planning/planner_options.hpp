@@ -52,6 +52,15 @@ struct PlannerOptions {
   /// Off by default: on the paper's scenario a primal-only warm start (x, default barrier
   /// initialization) needs 17 iterations where the primal-dual one needs 72.
   bool warm_start_multipliers = false;
+  /// Multi-start: a start whose solve ends unverified with an objective above the best verified
+  /// plan of the earlier starts by more than this fraction of it (f > f_best + margin |f_best|)
+  /// is not refined further (refinement only adds rows, so its objective would only grow). The
+  /// plan reports the starts abandoned. Infinity refines every start to the end.
+  double abandon_start_margin = 0.01;
+  /// Rows predicted before the first solve: the dense check runs on each start's first guess and
+  /// the first NLP also imposes rows where the guess violates a constraint (the points refinement
+  /// would add). Changes how fast, never what is verified.
+  bool predict_rows = false;
   /// Compute the clearance to the nominal obstacle surfaces in the report (exact distances).
   bool report_clearance = true;
   /// Warm start from a previous plan (replanning): the first start follows it, and its horizon
@@ -109,6 +118,8 @@ inline void validate_planner_options(const PlannerOptions& o) {
   require(o.refinement_stride >= 0, "PlannerOptions::refinement_stride: expected >= 0 (0: auto)");
   require(o.obstacle_refinement_stride >= 1,
           "PlannerOptions::obstacle_refinement_stride: expected >= 1");
+  require(o.abandon_start_margin >= 0.0,
+          "PlannerOptions::abandon_start_margin: expected a fraction >= 0 (infinity: never)");
 }
 
 }  // namespace flatquad

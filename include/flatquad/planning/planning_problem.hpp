@@ -110,6 +110,7 @@ inline const char* to_string(PlanningMethod m) {
 enum class InitialGuessKind {
   kStraightLine,  ///< straight line start -> goal with a rest-to-rest minimum-jerk profile
   kWaypoints,     ///< a polyline through user waypoints, fitted by least squares
+  kObstacleFree,  ///< the cost's optimum under the boundary conditions alone (a linear solve)
 };
 
 struct InitialGuessSpec {

@@ -20,7 +20,10 @@
 // Never throws: an invalid problem comes back as PlanStatus::kInvalidProblem with the reason.
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <chrono>
+#include <cmath>
 #include <memory>
 #include <string>
 #include <utility>
@@ -37,6 +40,7 @@
 #include "flatquad/planning/planning_problem.hpp"
 #include "flatquad/planning/verification.hpp"
 #include "flatquad/solvers/solve.hpp"
+#include "flatquad/spline/knot_vector.hpp"
 #include "flatquad/trajectory/flat_trajectory.hpp"
 
 namespace flatquad::detail {
@@ -53,7 +57,23 @@ struct PlanStart {
   std::string label;
   GuessPath path;
   const FlatTrajectory* previous = nullptr;
+  /// The obstacle-free optimum (InitialGuessKind::kObstacleFree) instead of a fit to `path`
+  /// (which then holds the straight line).
+  bool obstacle_free = false;
 };
+
+/// The control points a start begins from (without a previous plan): the obstacle-free optimum
+/// or the least-squares fit to the start's path, for horizon `duration`.
+inline std::array<Eigen::VectorXd, 3> start_control_points(const PlanningProblem& problem,
+                                                           const KnotVector& knots,
+                                                           const PlanStart& start,
+                                                           double duration) {
+  if (start.obstacle_free) {
+    return obstacle_free_control_points(problem, knots, duration,
+                                        obstacle_free_derivative_order(problem));
+  }
+  return fit_control_points(problem, knots, start.path, duration);
+}
 
 /// The starts: the previous plan (when the method accepts it), else the user's waypoints or the
 /// straight line; then the multi-start detours.
@@ -73,6 +93,8 @@ std::vector<PlanStart> plan_starts(const Method& method, const PlanningProblem& 
     starts.push_back({"previous plan", straight_line_path(problem), previous});
   } else if (problem.initial_guess.kind == InitialGuessKind::kWaypoints) {
     starts.push_back({"waypoints", polyline_path(problem, problem.initial_guess.waypoints)});
+  } else if (problem.initial_guess.kind == InitialGuessKind::kObstacleFree) {
+    starts.push_back({"obstacle-free optimum", straight_line_path(problem), nullptr, true});
   } else {
     starts.push_back({"straight line", straight_line_path(problem)});
   }
@@ -118,16 +140,19 @@ struct StartOutcome {
   int solves = 0;
   int iterations = 0;
   int refinements = 0;
+  bool abandoned = false;  ///< stopped above the best verified plan (abandon_start_margin)
   double setup_seconds = 0.0;
   double solve_seconds = 0.0;
   std::string note;  ///< what happened beyond the last solve's words
 };
 
 /// Solves a start and refines it until its dense check holds, refinement is off or exhausted,
-/// or a re-solve fails (the last converged solution is kept).
+/// a re-solve fails (the last converged solution is kept), or an unverified solve ends above
+/// `abandon_above` (the start is abandoned: refinement would only raise its objective).
 template <class Method>
 StartOutcome<typename Method::Nlp> run_start(const Method& method, const PlanStart& start,
-                                             const PlannerOptions& options) {
+                                             const PlannerOptions& options,
+                                             double abandon_above = nlp::kInfinity) {
   using Nlp = typename Method::Nlp;
   const PlanningProblem& problem = method.problem();
   StartOutcome<Nlp> out;
@@ -166,7 +191,11 @@ StartOutcome<typename Method::Nlp> run_start(const Method& method, const PlanSta
     out.check = method.check(trajectory);
     out.verified = out.check.report.passed;
     std::unique_ptr<Nlp> refined;
-    if (!out.verified && problem.verify.refine && round < problem.verify.max_refinements) {
+    if (!out.verified && result.objective > abandon_above) {
+      out.abandoned = true;
+      out.note = "abandoned after " + std::to_string(out.solves) +
+                 " solve(s): objective above the best verified start's";
+    } else if (!out.verified && problem.verify.refine && round < problem.verify.max_refinements) {
       refined = method.refine(*out.nlp, result.x, trajectory, out.check, &out.note);
     } else if (!out.verified && problem.verify.refine) {
       out.note = "not verified after " + std::to_string(round) + " refinements";
@@ -204,9 +233,16 @@ PlanResult run_plan(const PlanningProblem& problem, const PlannerOptions& option
     result.setup_seconds = seconds_since(t_start);
 
     std::vector<Outcome> outcomes;
+    double best_verified = nlp::kInfinity;
     for (const PlanStart& start : starts) {
-      outcomes.push_back(run_start(method, start, options));
+      const double abandon_above =
+          best_verified < nlp::kInfinity && options.abandon_start_margin < nlp::kInfinity
+              ? best_verified + options.abandon_start_margin * std::abs(best_verified)
+              : nlp::kInfinity;
+      outcomes.push_back(run_start(method, start, options, abandon_above));
       const Outcome& o = outcomes.back();
+      if (o.verified) best_verified = std::min(best_verified, o.solve.objective);
+      if (o.abandoned) ++result.starts_abandoned;
       result.solves += o.solves;
       result.total_iterations += o.iterations;
       result.setup_seconds += o.setup_seconds;
@@ -233,8 +269,13 @@ PlanResult run_plan(const PlanningProblem& problem, const PlannerOptions& option
     result.objective = b.solve.objective;
     const bool sized = b.solve.x.size() == b.nlp->num_variables();
     method.describe(*b.nlp, sized ? &b.solve.x : nullptr, &result);
+    const std::string abandoned_note =
+        result.starts_abandoned > 0 ? ", " + std::to_string(result.starts_abandoned) + " abandoned"
+                                    : "";
     const std::string starts_note =
-        starts.size() > 1 ? " (best of " + std::to_string(starts.size()) + " starts)" : "";
+        starts.size() > 1
+            ? " (best of " + std::to_string(starts.size()) + " starts" + abandoned_note + ")"
+            : "";
     if (!b.converged && b.solve.status == nlp::SolveStatus::kInvalidProblem) {
       result.status = PlanStatus::kInvalidProblem;  // e.g. an unknown solver name
       result.message = b.solve.message;

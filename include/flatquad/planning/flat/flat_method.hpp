@@ -67,7 +67,7 @@ class FlatMethod {
         T0 = std::clamp(previous->duration(), problem_.horizon.min, problem_.horizon.max);
       }
     } else {
-      alpha0 = fit_control_points(problem_, knots, start.path, T0);
+      alpha0 = start_control_points(problem_, knots, start, T0);
     }
     const FlatTrajectory guess(knots, alpha0, problem_.t0, problem_.t0 + T0);
     std::vector<ConstraintSite> sites = screened_sites(guess);
@@ -82,6 +82,11 @@ class FlatMethod {
           sites.push_back({row.family, tau});
         }
       }
+    }
+    if (options_.predict_rows) {
+      // the rows refinement would add for the guess, from the first solve on
+      const DenseCheck guess_check = check(guess);
+      if (!guess_check.report.passed) add_violation_sites(guess_check, &sites);
     }
     auto nlp = std::make_unique<Nlp>(problem_, sites, options_.nlp);
     nlp->set_initial_point(nlp->pack(alpha0, T0));
@@ -111,8 +116,17 @@ class FlatMethod {
     std::vector<ConstraintSite> next = nlp.sites();
     const std::vector<ConstraintSite> screened = screened_sites(trajectory);
     next.insert(next.end(), screened.begin(), screened.end());
+    add_violation_sites(check, &next);
+    auto refined = std::make_unique<Nlp>(problem_, next, options_.nlp);
+    refined->set_initial_point(x);
+    return refined;
+  }
+
+  /// The sites refinement adds for a failed dense check: every violation peak and, with
+  /// kViolatedGridPoints, points along each violated stretch.
+  void add_violation_sites(const DenseCheck& check, std::vector<ConstraintSite>* next) const {
     for (std::size_t f = 0; f < families_.size(); ++f) {
-      for (double tau : check.violation_peaks[f]) next.push_back({static_cast<int>(f), tau});
+      for (double tau : check.violation_peaks[f]) next->push_back({static_cast<int>(f), tau});
       if (options_.refinement == RefinementPoints::kViolatedGridPoints) {
         // obstacles: every violated point (their violations slide along flat faces otherwise);
         // smooth bounds: a thinned stretch
@@ -128,13 +142,10 @@ class FlatMethod {
               static_cast<int>(std::lower_bound(grid_.begin(), grid_.end(), tau) - grid_.begin());
           in_run = (g == previous + 1) ? in_run + 1 : 0;
           previous = g;
-          if (in_run % stride == 0) next.push_back({static_cast<int>(f), tau});
+          if (in_run % stride == 0) next->push_back({static_cast<int>(f), tau});
         }
       }
     }
-    auto refined = std::make_unique<Nlp>(problem_, next, options_.nlp);
-    refined->set_initial_point(x);
-    return refined;
   }
 
   /// For each row of `to`, the row of `from` that imposes the same (boundary rows by position,

@@ -83,7 +83,7 @@ class FullCollocationMethod {
       // the flat planner's guess for this path (same spline, same fit), mapped to nodes
       const KnotVector knots = KnotVector::clamped_uniform(
           problem_.spline.intervals, problem_.spline.order, problem_.spline.smoothness);
-      const FlatTrajectory guess(knots, fit_control_points(problem_, knots, start.path, T0),
+      const FlatTrajectory guess(knots, start_control_points(problem_, knots, start, T0),
                                  problem_.t0, problem_.t0 + T0);
       jet = [guess](double time) { return guess.jet<4>(time); };
     }
@@ -229,6 +229,9 @@ class FullCollocationMethod {
       refuse("obstacle_refinement_stride",
              "full collocation places its own rows along a "
              "violated stretch (FC10), a few per stretch");
+    }
+    if (options.predict_rows != defaults.predict_rows) {
+      refuse("predict_rows", "full collocation screens its rows against the guess instead");
     }
     if (!options.initial_rows.empty()) {
       refuse("initial_rows",
