@@ -21,8 +21,9 @@ writing its CSV and summary as a user would run it. Times are wall-clock medians
 CasADi is not a dependency of flatquad: install it into a virtual environment outside the
 repository and run this script with that environment's python:
 
-    python3 -m venv /tmp/casadi-venv && /tmp/casadi-venv/bin/pip install casadi
-    /tmp/casadi-venv/bin/python bench/casadi_sim1.py --plan build/release/src/cli/flatquad-plan
+    VENV=$HOME/casadi-venv   # any directory outside the repository
+    python3 -m venv "$VENV" && "$VENV"/bin/pip install casadi
+    "$VENV"/bin/python bench/casadi_sim1.py --plan build/release/src/cli/flatquad-plan
 
 Pass extra `--scenario-key` lines to change the scenario flatquad-plan runs, e.g.
 `--guess obstacle_free` for `plan.initial_guess.kind: obstacle_free`.

@@ -162,6 +162,12 @@ std::vector<BadCase> cases() {
   v.back().line = 4;
   v.push_back(replaced("missing goal position", "goal:  {position: [5, 11, 0], ", "goal:  {",
                        "plan.goal", "missing required key 'position'"));
+  v.push_back(replaced("negative abandon margin", "  safety_margin:",
+                       "  initial_guess: {abandon_margin: -1}\n  safety_margin:",
+                       "plan.initial_guess.abandon_margin", "a number >= 0"));
+  v.push_back(replaced("unknown initial guess kind", "  safety_margin:",
+                       "  initial_guess: {kind: obstacle_fre}\n  safety_margin:",
+                       "plan.initial_guess.kind", "obstacle_free"));
   v.push_back(replaced("missing spline order", "{intervals: 1, order: 12, smoothness: 11}",
                        "{intervals: 1, smoothness: 11}", "plan.spline", "'order'"));
   v.push_back(
