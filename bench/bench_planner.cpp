@@ -7,7 +7,8 @@
 //                           Mehrotra's probing for the barrier parameter) and with NLopt SLSQP,
 //                           and the full-collocation baseline, from the straight-line start;
 //                           the flat planner also warm-started from
-//                           a previous plan of the same problem (replanning).
+//                           a previous plan of the same problem (replanning), and started
+//                           from the obstacle-free optimum (`obstacle_free`).
 //   obstacles/N             a random forest of N trunks (1..100) crossed diagonally
 //   collocation/N           Simulation 1 with N collocation points (25..400)
 //   intervals/N             Simulation 1 with an N-interval spline (1..32), order 8, smoothness 5
@@ -251,6 +252,17 @@ int main(int argc, char** argv) {
         benchmark::RegisterBenchmark(("sim1/" + method + "/warm").c_str(),
                                      [method](benchmark::State& s) { run_warm(s, sim1(method)); }),
         repetitions);
+  }
+  for (const std::string method : {"ipopt", "ipopt_mumps", "nlopt"}) {
+    // from the obstacle-free optimum instead of the straight line (initial_guess.kind)
+    configure(benchmark::RegisterBenchmark(("sim1/" + method + "/obstacle_free").c_str(),
+                                           [method](benchmark::State& s) {
+                                             PlanningProblem p = sim1(method);
+                                             p.initial_guess.kind =
+                                                 flatquad::InitialGuessKind::kObstacleFree;
+                                             run_plan(s, p, PlannerOptions{});
+                                           }),
+              repetitions);
   }
   {
     // without the exact clearance report (the dense-grid verification is unchanged)
