@@ -26,7 +26,7 @@
 #include "flatquad/core/error.hpp"
 #include "flatquad/geometry/superellipsoid.hpp"
 #include "flatquad/planning/constraint_set.hpp"
-#include "flatquad/planning/detail/gauss_legendre.hpp"
+#include "flatquad/planning/detail/derivative_gram.hpp"
 #include "flatquad/planning/planning_problem.hpp"
 #include "flatquad/spline/bspline.hpp"
 #include "flatquad/spline/knot_vector.hpp"
@@ -124,20 +124,9 @@ inline std::array<Eigen::VectorXd, 3> obstacle_free_control_points(const Plannin
                                                                    double duration, int order) {
   require(duration > 0.0, "initial guess: expected a positive horizon");
   require(order >= 1 && order <= 4, "initial guess: expected a derivative order in 1..4");
-  const int nc = knots.num_control_points(), r = knots.order(), k = order;
+  const int nc = knots.num_control_points();
   const int n = 3 * nc;
-  const QuadratureRule rule = composite_gauss_legendre(knots.breakpoints(), std::max(1, r - k));
-  Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(nc, nc);
-  std::vector<double> b(static_cast<std::size_t>(5 * r));
-  for (std::size_t q = 0; q < rule.nodes.size(); ++q) {
-    const int first = basis_derivatives(knots, rule.nodes[q], k, b.data());
-    for (int j = 0; j < r; ++j) {
-      for (int l = 0; l < r; ++l) {
-        Q(first + j, first + l) += rule.weights[q] * b[static_cast<std::size_t>(k * r + j)] *
-                                   b[static_cast<std::size_t>(k * r + l)];
-      }
-    }
-  }
+  Eigen::MatrixXd Q = derivative_gram_matrix(knots, order);
   const std::vector<BoundaryCondition> bcs = boundary_conditions(problem);
   const BoundaryEquations eq = boundary_equations(bcs, knots, duration);
   const int m = static_cast<int>(bcs.size());

@@ -18,7 +18,7 @@
 
 #include <Eigen/Core>
 
-#include "flatquad/planning/detail/gauss_legendre.hpp"
+#include "flatquad/planning/detail/derivative_gram.hpp"
 #include "flatquad/planning/flat/detail/control_point_map.hpp"
 #include "flatquad/spline/bspline.hpp"
 #include "flatquad/spline/knot_vector.hpp"
@@ -41,20 +41,8 @@ struct DerivativeCostForm {
 /// The quadratic form of the integral of |F^(k)|^2 over tau, k = `order`, in y.
 inline DerivativeCostForm derivative_cost_form(const KnotVector& knots, const ControlPointMap& map,
                                                int order) {
-  constexpr int kOrders = 5;
-  const int k = order, r = knots.order(), nc = knots.num_control_points();
-  const QuadratureRule rule = composite_gauss_legendre(knots.breakpoints(), std::max(1, r - k));
-  Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(nc, nc);
-  std::array<double, kOrders * kMaxSplineOrder> b{};
-  for (std::size_t q = 0; q < rule.nodes.size(); ++q) {
-    const int first = basis_derivatives(knots, rule.nodes[q], k, b.data());
-    for (int j = 0; j < r; ++j) {
-      for (int l = 0; l < r; ++l) {
-        Q(first + j, first + l) += rule.weights[q] * b[static_cast<std::size_t>(k * r + j)] *
-                                   b[static_cast<std::size_t>(k * r + l)];
-      }
-    }
-  }
+  const int r = knots.order(), nc = knots.num_control_points();
+  const Eigen::MatrixXd Q = derivative_gram_matrix(knots, order);
   // In y: alpha = G y + g0 gives y^T (G^T Q G) y + 2 (G^T Q g0)^T y + g0^T Q g0.
   DerivativeCostForm form;
   std::map<std::pair<int, int>, double> qy;
