@@ -327,16 +327,9 @@ class Replanner {
       for (double tau : check.violation_peaks[f]) {
         rows->push_back({static_cast<int>(f), t0 + 0.5 * (tau + 1.0) * T});
       }
-      int previous = -2, in_run = 0;
-      for (double tau : check.violated[f]) {
-        const int g =
-            static_cast<int>(std::lower_bound(grid.begin(), grid.end(), tau) - grid.begin());
-        in_run = (g == previous + 1) ? in_run + 1 : 0;
-        previous = g;
-        if (in_run % stride == 0) {
-          rows->push_back({static_cast<int>(f), t0 + 0.5 * (tau + 1.0) * T});
-        }
-      }
+      for_each_stride_point(check.violated[f], grid, stride, [&](double tau) {
+        rows->push_back({static_cast<int>(f), t0 + 0.5 * (tau + 1.0) * T});
+      });
     }
   }
 

@@ -207,6 +207,21 @@ DenseCheck check_dense_grid_on(const PlanningProblem& problem,
   return out;
 }
 
+/// Every stride-th point of each run of consecutive grid points in `violated` (a family's
+/// DenseCheck::violated, normalized times on `grid`): emit(tau) for each. The rows refinement
+/// and the replanner's predicted rows add along a violated stretch.
+template <class Emit>
+void for_each_stride_point(const std::vector<double>& violated, const std::vector<double>& grid,
+                           int stride, const Emit& emit) {
+  int previous = -2, in_run = 0;
+  for (double tau : violated) {
+    const int g = static_cast<int>(std::lower_bound(grid.begin(), grid.end(), tau) - grid.begin());
+    in_run = (g == previous + 1) ? in_run + 1 : 0;
+    previous = g;
+    if (in_run % stride == 0) emit(tau);
+  }
+}
+
 /// Evaluates every family on `grid` (normalized times) for `trajectory`.
 inline DenseCheck check_dense_grid(const PlanningProblem& problem,
                                    const std::vector<ConstraintFamily>& families,
