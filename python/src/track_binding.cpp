@@ -85,6 +85,12 @@ std::vector<TrackHandle> run_track(const ScenarioHandle& scenario, const py::han
     o.require_track = true;
     s = reload(scenario, o);  // throws the CLI's "missing required key 'track'"
   }
+  if (s.track.replan.enabled) {
+    // never silently the single plan for a scenario that asks for replanning
+    throw Error(s.file +
+                ": track.replan (replanning in the loop) is not available from flatquad.track; "
+                "run flatquad-track on the scenario, or remove track.replan to track the plan");
+  }
   const std::vector<ControllerKind> kinds =
       controllers.is_none() ? s.track.controllers : controller_list(controllers);
   const FlatTrajectory reference = reference_of(plan);

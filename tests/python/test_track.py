@@ -88,3 +88,12 @@ def test_plan_and_track_release_the_gil(root):
     sim1 = flatquad.load_scenario(root / "scenarios" / "paper-sim1.yaml")
     p = flatquad.plan(sim1)
     assert ticks_while(lambda: flatquad.track(sim1, p)) >= 5
+
+
+def test_a_replanning_scenario_is_refused_in_words_not_tracked_as_one_plan(root):
+    # track.replan asks for replanning in the loop, which flatquad.track does not run: it says
+    # so instead of tracking the single plan
+    scenario = flatquad.load_scenario(str(root / "scenarios" / "moving-obstacle.yaml"))
+    plan = flatquad.plan(scenario)
+    with pytest.raises(flatquad.Error, match="track.replan"):
+        flatquad.track(scenario, plan, "fb")
