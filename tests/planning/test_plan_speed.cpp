@@ -151,7 +151,7 @@ TEST(PredictedRows, FirstNlpImposesTheRowsTheGuessViolates) {
   }
   EXPECT_GT(flagged, 0);
   // without prediction the first NLP has only the collocation rows
-  const PlannerOptions plain_options = PlannerOptions::every_row();  // FlatMethod keeps a reference
+  const PlannerOptions plain_options = PlannerOptions::every_row();
   const detail::FlatMethod plain(p, plain_options);
   const std::unique_ptr<FlatPlanningNlp> first = plain.first_nlp(starts[0]);
   EXPECT_LT(first->num_constraints() + flagged / 2, nlp->num_constraints());

@@ -200,9 +200,10 @@ class Replanner {
     }
     p.obstacles = obstacles;
     const std::vector<double> grid = dense_grid_of(p);
+    const std::vector<ConstraintFamily> families = constraint_families(p);
     std::optional<DenseCheck> reference_check;
     if (options_.keep_valid_plan) {
-      reference_check = check_reference(p, grid);
+      reference_check = check_reference(p, families, grid);
       if (reference_check->report.passed) {
         r.kept = true;
         r.status = PlanStatus::kVerified;
@@ -214,14 +215,14 @@ class Replanner {
     PlannerOptions o = options_.planner;
     if (options_.warm_start) {
       o.initial_trajectory = mapped_reference(p);
-      o.initial_rows = mapped_rows(p, *o.initial_trajectory);
+      o.initial_rows = mapped_rows(p, families, *o.initial_trajectory);
       if (options_.predict_rows) {
         if (!reference_check) {
-          reference_check = check_dense_grid(p, constraint_families(p), *o.initial_trajectory, grid,
+          reference_check = check_dense_grid(p, families, *o.initial_trajectory, grid,
                                              p.verify.tolerance, /*report_clearance=*/false);
         }
         const std::size_t mapped = o.initial_rows.size();
-        add_predicted_rows(p, *reference_check, grid, &o.initial_rows);
+        add_predicted_rows(p, families, *reference_check, grid, &o.initial_rows);
         r.predicted_rows = static_cast<int>(o.initial_rows.size() - mapped);
       }
     }
@@ -280,6 +281,7 @@ class Replanner {
       }
       pieces_.emplace_back(result.trajectory.bspline());
       planned_ = p;
+      planned_families_ = constraint_families(p);
       last_plan_ = std::move(result);
     } else if (r.message.empty()) {
       r.message = to_string(r.status);
@@ -296,7 +298,9 @@ class Replanner {
 
   // The dense check of p on the current reference on p's dense grid, each segment evaluated by
   // its polynomial pieces (as the planner's own check evaluates a plan).
-  DenseCheck check_reference(const PlanningProblem& p, const std::vector<double>& grid) const {
+  DenseCheck check_reference(const PlanningProblem& p,
+                             const std::vector<ConstraintFamily>& families,
+                             const std::vector<double>& grid) const {
     const double t0 = p.t0, T = p.horizon.duration;
     const auto to_time = [t0, T](double tau) { return t0 + 0.5 * (tau + 1.0) * T; };
     const auto jet_at = [&](double tau, const std::array<int, 3>& order) {
@@ -304,16 +308,15 @@ class Replanner {
       const PiecewisePolynomialJet& piece = pieces_[reference_.segment_index_at(t)];
       return piece.jet_at_tau(piece.to_tau(t), order);
     };
-    return check_dense_grid_on(p, constraint_families(p), jet_at, to_time, grid,
-                               p.verify.tolerance);
+    return check_dense_grid_on(p, families, jet_at, to_time, grid, p.verify.tolerance);
   }
 
   // Rows where `check` (p's dense check of the reference or the warm start on `grid`) is
   // violated: every peak, and every stride-th point of each violated run (obstacles:
   // predicted_obstacle_stride; the others: the refinement's stride).
-  void add_predicted_rows(const PlanningProblem& p, const DenseCheck& check,
-                          const std::vector<double>& grid, std::vector<PlanRowSite>* rows) const {
-    const std::vector<ConstraintFamily> families = constraint_families(p);
+  void add_predicted_rows(const PlanningProblem& p, const std::vector<ConstraintFamily>& families,
+                          const DenseCheck& check, const std::vector<double>& grid,
+                          std::vector<PlanRowSite>* rows) const {
     const PlannerOptions& o = options_.planner;
     const double t0 = p.t0, T = p.horizon.duration;
     for (std::size_t f = 0; f < families.size() && f < check.violated.size(); ++f) {
@@ -359,10 +362,10 @@ class Replanner {
   // The last accepted plan's rows inside the new span, with their families renumbered for the
   // new problem (obstacles by name; the other families keep their order after the obstacles).
   std::vector<PlanRowSite> mapped_rows(const PlanningProblem& p,
+                                       const std::vector<ConstraintFamily>& new_families,
                                        const FlatTrajectory& guess) const {
     std::vector<PlanRowSite> rows;
-    const std::vector<ConstraintFamily> old_families = constraint_families(planned_);
-    const std::vector<ConstraintFamily> new_families = constraint_families(p);
+    const std::vector<ConstraintFamily>& old_families = planned_families_;
     std::map<std::string, int> obstacle_family;
     for (std::size_t f = 0; f < new_families.size(); ++f) {
       if (new_families[f].kind == ConstraintFamilyKind::kObstacle) {
@@ -406,8 +409,9 @@ class Replanner {
   double arrival_ = 0.0;
   int updates_ = 0;
   SplicedTrajectory reference_;
-  std::vector<PiecewisePolynomialJet> pieces_;  ///< reference_'s segments as polynomial pieces
-  PlanningProblem planned_;                     ///< the problem of the last accepted plan
+  std::vector<PiecewisePolynomialJet> pieces_;      ///< reference_'s segments as polynomial pieces
+  PlanningProblem planned_;                         ///< the problem of the last accepted plan
+  std::vector<ConstraintFamily> planned_families_;  ///< constraint_families(planned_)
   PlanResult last_plan_;
 };
 

@@ -213,8 +213,10 @@ class FlatMethod {
     return sites;
   }
 
-  const PlanningProblem& problem_;
-  const PlannerOptions& options_;
+  // copies: a method never outlives what it was made from by accident (the driver plans with
+  // one method per plan, so the copy is once per plan)
+  const PlanningProblem problem_;
+  const PlannerOptions options_;
   std::vector<ConstraintFamily> families_;
   std::vector<double> taus_;  ///< the collocation points (normalized time)
   std::vector<double> grid_;  ///< the dense grid (normalized time)

@@ -313,8 +313,10 @@ class FullCollocationMethod {
     return out;
   }
 
-  const PlanningProblem& problem_;
-  const PlannerOptions& options_;
+  // copies: a method never outlives what it was made from by accident (the driver plans with
+  // one method per plan, so the copy is once per plan)
+  const PlanningProblem problem_;
+  const PlannerOptions options_;
   std::vector<ConstraintFamily> families_;
   std::vector<double> taus_;  ///< the CGL nodes (normalized time)
   std::vector<double> grid_;  ///< the dense grid (normalized time)
