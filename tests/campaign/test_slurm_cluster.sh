@@ -80,14 +80,23 @@ cleanup() {
     done
   fi
   if [[ -s $tmp/munge/munged.pid ]]; then
-    kill "$(cat "$tmp/munge/munged.pid")" 2>/dev/null || true
+    # munged removes its socket and pid file as it exits: wait for it before removing $tmp
+    local munged_pid
+    munged_pid=$(cat "$tmp/munge/munged.pid")
+    kill "$munged_pid" 2>/dev/null || true
+    for i in $(seq 50); do
+      kill -0 "$munged_pid" 2>/dev/null || break
+      sleep 0.1
+    done
+    kill -9 "$munged_pid" 2>/dev/null || true
   fi
   if ((status != 0)); then
     for f in "$tmp"/slurmctld.log "$tmp"/slurmd.log "$tmp"/*.out "$tmp"/munge/munged.log; do
       [[ -f $f ]] && { echo "---- $f" >&2; tail -15 "$f" >&2; }
     done
   fi
-  rm -rf "$tmp"
+  # the test's verdict is $status; a directory that is still being emptied is retried, not fatal
+  rm -rf "$tmp" 2>/dev/null || { sleep 0.5; rm -rf "$tmp" || true; }
   exit $status
 }
 trap cleanup EXIT
