@@ -58,6 +58,7 @@ add_library(flatquad_campaign STATIC
   campaign_random.cpp
   campaign_results.cpp
   campaign_runner.cpp
+  campaign_scenario.cpp
   campaign_scene.cpp
   campaign_spec.cpp
   campaign_stats.cpp

@@ -4,6 +4,8 @@
 //   flatquad-campaign campaign.yaml -o DIR [--runs N] [--jobs J] [--shard K/N] [--seed S]
 //                     [--resume] [--quiet] [--no-plots]
 //   flatquad-campaign merge DIR... -o DIR [--quiet] [--no-plots]
+//   flatquad-campaign scenario campaign.yaml (--run I | --reference) [-o FILE] [--runs N]
+//                     [--seed S]
 //
 // Exit codes: 0 every run of the campaign (or shard) is in DIR (runs that failed are results,
 // recorded in runs.csv), 1 the reference of mode track could not be planned or an output could
@@ -32,6 +34,7 @@
 #include "campaign_pool.hpp"
 #include "campaign_results.hpp"
 #include "campaign_runner.hpp"
+#include "campaign_scenario.hpp"
 #include "campaign_summary.hpp"
 #include "cli_common.hpp"
 #include "command_line.hpp"
@@ -244,7 +247,9 @@ int run_campaign(int argc, char** argv) {
   app.add_flag("--resume", resume, "continue the campaign already in the output directory");
   app.add_flag("-q,--quiet", quiet, "print nothing but errors and warnings");
   app.add_flag("--no-plots", no_plots, "do not draw DIR/plots/");
-  app.footer("Also: flatquad-campaign merge DIR... -o DIR (joins the shards of one campaign)");
+  app.footer(
+      "Also: flatquad-campaign merge DIR... -o DIR (joins the shards of one campaign)\n"
+      "      flatquad-campaign scenario campaign.yaml --run I [-o FILE] (one run as a scenario)");
   if (const auto code = cli::parse_command_line(app, argc, argv, "flatquad-campaign")) return *code;
 
   cp::CampaignSpec spec;
@@ -467,6 +472,64 @@ int run_merge(int argc, char** argv) {
   return cli::kExitOk;
 }
 
+// ---- flatquad-campaign scenario campaign.yaml --run I ------------------------------------------
+
+int run_scenario_export(int argc, char** argv) {
+  CLI::App app{
+      "Writes one run of a campaign as a scenario file for flatquad-plan and "
+      "flatquad-track (docs/campaign.md)",
+      "flatquad-campaign scenario"};
+  std::string campaign_path, out_file, run_text, runs_text, seed_text;
+  bool reference = false;
+  app.add_option("campaign", campaign_path,
+                 "campaign YAML file, or the campaign.yaml of an output directory")
+      ->required();
+  app.add_option("--run", run_text, "the run's index, 0 .. runs - 1 (as in runs.csv)");
+  app.add_flag("--reference", reference, "mode track: the reference every run tracks");
+  app.add_option("-o,--output", out_file, "the scenario file (default: stdout)");
+  app.add_option("--runs", runs_text, "number of runs (as given to the campaign)");
+  app.add_option("--seed", seed_text, "campaign seed (as given to the campaign)");
+  if (const auto code = cli::parse_command_line(app, argc, argv, "flatquad-campaign scenario"))
+    return *code;
+  cp::ExportedScenario exported;
+  try {
+    cp::CampaignOverrides overrides;
+    if (!runs_text.empty()) overrides.runs = parse_count("--runs", runs_text, 1, cp::kMaxRuns);
+    if (!seed_text.empty()) overrides.seed = parse_seed(seed_text);
+    if (reference == !run_text.empty()) {
+      throw cli::InputError(kCommandLine, "expected one of --run I and --reference");
+    }
+    const cp::CampaignSpec spec = cp::load_campaign_file(campaign_path, overrides);
+    if (reference) {
+      if (spec.mode != cp::Mode::kTrack) {
+        throw cli::InputError(kCommandLine,
+                              std::string("--reference: the campaign's mode is ") +
+                                  to_string(spec.mode) +
+                                  "; only mode track plans one reference for all runs");
+      }
+      exported = cp::reference_scenario(spec);
+    } else {
+      const long long index = parse_count("--run", run_text, 0, spec.runs - 1);
+      exported = cp::run_scenario(spec, index);
+    }
+  } catch (const cli::InputError& e) {
+    cli::print_error(e.what());
+    return cli::kExitBadInput;
+  }
+  if (!exported.warning.empty()) cli::print_warning(exported.warning);
+  if (out_file.empty() || out_file == "-") {
+    std::cout << exported.text << std::flush;
+    return std::cout ? cli::kExitOk : cli::kExitFailure;
+  }
+  try {
+    cli::write_file_atomically(out_file, exported.text);
+  } catch (const flatquad::Error& e) {
+    cli::print_error(e.what());
+    return cli::kExitFailure;
+  }
+  return cli::kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -476,6 +539,9 @@ int main(int argc, char** argv) {
   install_stop_handlers();
   if (argc >= 2 && std::string(argv[1]) == "merge") {
     return cli::run_guarded(&run_merge, argc - 1, argv + 1);
+  }
+  if (argc >= 2 && std::string(argv[1]) == "scenario") {
+    return cli::run_guarded(&run_scenario_export, argc - 1, argv + 1);
   }
   return cli::run_guarded(&run_campaign, argc, argv);
 }

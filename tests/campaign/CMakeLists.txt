@@ -8,7 +8,9 @@ endif()
 set(campaign_defs
   FLATQUAD_CAMPAIGN_EXE="$<TARGET_FILE:flatquad-campaign>"
   FLATQUAD_CAMPAIGN_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-  FLATQUAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  FLATQUAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  FLATQUAD_PLAN_EXE="$<TARGET_FILE:flatquad-plan>"
+  FLATQUAD_TRACK_EXE="$<TARGET_FILE:flatquad-track>")
 
 flatquad_add_test(test_campaign_units LABEL fast
   SOURCES test_campaign_random.cpp test_campaign_tree.cpp test_campaign_stats.cpp
@@ -22,6 +24,13 @@ flatquad_add_test(test_campaign_cli LABEL fast SOURCES test_campaign_cli.cpp LIB
 target_include_directories(test_campaign_cli PRIVATE ${PROJECT_SOURCE_DIR}/tests/cli)
 target_compile_definitions(test_campaign_cli PRIVATE ${campaign_defs})
 add_dependencies(test_campaign_cli flatquad-campaign)
+
+# One run exported as a scenario file and run by flatquad-plan / flatquad-track gives its row.
+flatquad_add_test(test_campaign_scenario LABEL fast SOURCES test_campaign_scenario.cpp
+  LIBS flatquad_campaign)
+target_include_directories(test_campaign_scenario PRIVATE ${PROJECT_SOURCE_DIR}/tests/cli)
+target_compile_definitions(test_campaign_scenario PRIVATE ${campaign_defs})
+add_dependencies(test_campaign_scenario flatquad-campaign flatquad-plan flatquad-track)
 
 # SIGINT and --resume over a campaign long enough to be interrupted (seconds): slow.
 flatquad_add_test(test_campaign_interrupt LABEL slow SOURCES test_campaign_interrupt.cpp
