@@ -97,8 +97,8 @@ ExportedScenario run_scenario(const CampaignSpec& spec, long long index) {
   const std::string name = spec.name + "-run-" + std::to_string(index);
   ExportedScenario out;
   std::string header = "flatquad-campaign scenario: run " + std::to_string(index) + " of " +
-                       std::to_string(spec.runs) + " of campaign " + spec.name + " (" +
-                       spec.file + ", hash " + spec.hash + ", seed " + std::to_string(spec.seed) +
+                       std::to_string(spec.runs) + " of campaign " + spec.name + " (" + spec.file +
+                       ", hash " + spec.hash + ", seed " + std::to_string(spec.seed) +
                        "; the run's seed " + std::to_string(run.seed) + ").\n";
   if (!spec.parameters.empty() && spec.tracks()) {
     header += "The campaign's parameters are written into the disturbance expressions:";
@@ -113,8 +113,8 @@ ExportedScenario run_scenario(const CampaignSpec& spec, long long index) {
     out.warning = "run " + std::to_string(index) + " has no scenario to plan (" +
                   run.invalid_status + ": " + run.invalid_message +
                   "); its row records that, and the file below is what the scene generator placed";
-    header += "This run was not planned: " + run.invalid_status + " (" + run.invalid_message +
-              ").\n";
+    header +=
+        "This run was not planned: " + run.invalid_status + " (" + run.invalid_message + ").\n";
   }
   switch (spec.mode) {
     case Mode::kPlan:
@@ -139,8 +139,8 @@ ExportedScenario run_scenario(const CampaignSpec& spec, long long index) {
 
 ExportedScenario reference_scenario(const CampaignSpec& spec) {
   const ExpressionConstants central = spec.central_constants();
-  std::string header = "flatquad-campaign scenario: the reference of campaign " + spec.name +
-                       " (" + spec.file + ", hash " + spec.hash +
+  std::string header = "flatquad-campaign scenario: the reference of campaign " + spec.name + " (" +
+                       spec.file + ", hash " + spec.hash +
                        "): its base with set:, planned once; every run tracks this plan.\n";
   if (!central.empty()) {
     header += "The parameters at their central values:";
@@ -152,7 +152,8 @@ ExportedScenario reference_scenario(const CampaignSpec& spec) {
     header += ".\n";
   }
   ExportedScenario out;
-  out.text = comment_lines(header) + with_name(spec.run_base_text, spec.name + "-reference", central);
+  out.text =
+      comment_lines(header) + with_name(spec.run_base_text, spec.name + "-reference", central);
   return out;
 }
 

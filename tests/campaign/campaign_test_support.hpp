@@ -3,10 +3,12 @@
 // only parts that may differ between two runs of one campaign).
 #pragma once
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
 #include "campaign_output.hpp"
@@ -26,6 +28,13 @@ inline CommandResult campaign(const std::filesystem::path& dir, std::vector<std:
   std::filesystem::create_directories(dir / "capture");
   args.insert(args.begin(), campaign_exe());
   return run_command(args, dir, dir / "capture");
+}
+
+/// The index of column `name` of a runs.csv table (a test failure, and past the end, if absent).
+inline std::size_t column(const cli::campaign::CsvTable& t, const std::string& name) {
+  const auto it = std::find(t.header.begin(), t.header.end(), name);
+  EXPECT_NE(it, t.header.end()) << name;
+  return static_cast<std::size_t>(it - t.header.begin());
 }
 
 /// A column or key of timings: its name ends in "_seconds".

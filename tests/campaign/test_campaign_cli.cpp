@@ -374,12 +374,6 @@ TEST(CampaignCli, MergeRefusesForeignOverlappingAndIncompleteShards) {
   EXPECT_EQ(r.exit_code, 0) << r.err;
 }
 
-std::size_t column(const flatquad::cli::campaign::CsvTable& t, const std::string& name) {
-  const auto it = std::find(t.header.begin(), t.header.end(), name);
-  EXPECT_NE(it, t.header.end()) << name;
-  return static_cast<std::size_t>(it - t.header.begin());
-}
-
 TEST(CampaignCli, FailedRunsAreRecordedNotFatal) {
   TempDir tmp("campaign-failures");
   // Planning with 1 iteration fails; masses below 0 are refused by the loader; tiny divergence

@@ -29,22 +29,20 @@ CommandResult tool(const fs::path& dir, const std::string& exe, std::vector<std:
   return run_command(args, dir, dir / "capture");
 }
 
-std::size_t column(const cp::CsvTable& t, const std::string& name) {
-  const auto it = std::find(t.header.begin(), t.header.end(), name);
-  EXPECT_NE(it, t.header.end()) << name;
-  return static_cast<std::size_t>(it - t.header.begin());
-}
-
 double number(const std::string& cell) { return std::stod(cell); }
 
 TEST(CampaignScenario, SubstitutedConstantsEvaluateToTheSameBits) {
-  const flatquad::ExpressionConstants k{{"A", 0.1234567890123456789}, {"w", 2.0 / 3.0},
-                                        {"p", -1.0e-7 / 3.0}, {"A2", 1e300 / 7.0}};
+  const flatquad::ExpressionConstants k{
+      {"A", 0.1234567890123456789}, {"w", 2.0 / 3.0}, {"p", -1.0e-7 / 3.0}, {"A2", 1e300 / 7.0}};
   // Names that contain or are contained in a constant's name, numbers with exponents (whose
   // letter is not a name), pi and e, functions.
-  const std::vector<std::string> expressions{
-      "A*cos(w*t + p) + A", "A2*1e-300 - A", "sin(w*t)*1.5e+0*A + e*pi", "-A*t^2 + 2E3*p",
-      "(A>0.1) ? w : p", "Ab + A", "_A + A"};
+  const std::vector<std::string> expressions{"A*cos(w*t + p) + A",
+                                             "A2*1e-300 - A",
+                                             "sin(w*t)*1.5e+0*A + e*pi",
+                                             "-A*t^2 + 2E3*p",
+                                             "(A>0.1) ? w : p",
+                                             "Ab + A",
+                                             "_A + A"};
   EXPECT_EQ(cp::substitute_constants("A*cos(w*t + p) + A2", k),
             "(" + flatquad::cli::format_number(k[0].value) + ")*cos((" +
                 flatquad::cli::format_number(k[1].value) + ")*t + (" +
@@ -148,8 +146,7 @@ TEST(CampaignScenario, ATrackRunExportedWithItsReferenceReproducesItsRow) {
     EXPECT_NE(r.out.find("The campaign's parameters are written into"), std::string::npos);
     write_file(tmp / file, r.out);
     const std::string dir = "track" + run;
-    r = tool(tmp.path(), FLATQUAD_TRACK_EXE,
-             {file, "--plan", "reference.json", "-o", dir, "-q"});
+    r = tool(tmp.path(), FLATQUAD_TRACK_EXE, {file, "--plan", "reference.json", "-o", dir, "-q"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const YAML::Node j = YAML::LoadFile((tmp / dir / "summary.json").string());
     const YAML::Node controllers = j["controllers"];
@@ -169,8 +166,7 @@ TEST(CampaignScenario, ATrackRunExportedWithItsReferenceReproducesItsRow) {
 
 TEST(CampaignScenario, BadRequestsExitWithTwo) {
   TempDir tmp("campaign-export-bad");
-  write_file(tmp / "plan.yaml",
-             "base: " + short_scenario() + "\nmode: plan\nruns: 3\n");
+  write_file(tmp / "plan.yaml", "base: " + short_scenario() + "\nmode: plan\nruns: 3\n");
   const struct {
     std::vector<std::string> args;
     std::string expected;
