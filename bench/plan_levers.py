@@ -9,6 +9,7 @@ doing less"):
   warm_duals      plan.verify.warm_start_multipliers: true
   every_start     plan.initial_guess.abandon_margin: 1e9 (multi-start scenarios: no start
                   abandoned, the behaviour before abandon_margin)
+  obstacle_window plan.verify.obstacle_window: 0.75 (flat method, scenarios with obstacles)
 
     python3 bench/plan_levers.py --plan build/release/src/cli/flatquad-plan
     python3 bench/plan_levers.py --plan ... --runs 5 --variants baseline,obstacle_free \\
@@ -33,7 +34,8 @@ import time
 import yaml
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-VARIANTS = ["baseline", "obstacle_free", "predict_rows", "warm_duals", "every_start"]
+VARIANTS = ["baseline", "obstacle_free", "predict_rows", "warm_duals", "every_start",
+            "obstacle_window"]
 
 
 def variant(doc, name):
@@ -64,6 +66,11 @@ def variant(doc, name):
         if int(plan.get("initial_guess", {}).get("multi_start", 0)) == 0:
             return None
         plan["initial_guess"]["abandon_margin"] = 1e9
+        return d
+    if name == "obstacle_window":
+        if plan.get("method", "flat") != "flat" or not plan.get("obstacles"):
+            return None
+        plan.setdefault("verify", {})["obstacle_window"] = 0.75
         return d
     raise ValueError(name)
 

@@ -588,8 +588,9 @@ PlanningProblem load_plan(const YamlValue& v, const VehicleParameters& vehicle,
   }
   if (auto vs = m.find("verify")) {
     const YamlMap vm = vs->map({"points_per_interval", "refine", "max_refinements", "tolerance",
-                                "on_violation", "warm_start_multipliers"});
+                                "on_violation", "warm_start_multipliers", "obstacle_window"});
     if (auto w = vm.find("warm_start_multipliers")) tuning->warm_start_multipliers = w->boolean();
+    if (auto w = vm.find("obstacle_window")) tuning->obstacle_refinement_window = w->non_negative();
     if (auto n = vm.find("points_per_interval")) {
       p.verify.points_per_interval = integer_in(*n, limits::kPointsPerInterval);
     }

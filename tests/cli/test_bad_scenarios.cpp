@@ -211,6 +211,11 @@ std::vector<BadCase> cases() {
                        "  obstacles: {a: 1}\n", "plan.obstacles", "list"));
   v.push_back(replaced("refine is not a boolean", "refine: true", "refine: maybe",
                        "plan.verify.refine", "true or false"));
+  v.push_back(replaced("obstacle window < 0", "refine: true", "refine: true, obstacle_window: -0.5",
+                       "plan.verify.obstacle_window", ">= 0"));
+  v.push_back(replaced("obstacle window not a number", "refine: true",
+                       "refine: true, obstacle_window: wide", "plan.verify.obstacle_window",
+                       "number"));
   // -- wrong lengths
   v.push_back(replaced("position of length 2", "start: {position: [0, 0, 0]",
                        "start: {position: [0, 0]", "plan.start.position", "list of 3 numbers"));

@@ -115,6 +115,7 @@ TEST(DocumentedLimits, PlanKeys) {
   expect_in(guess, "abandon_margin", "| " + number(o.abandon_start_margin) + " |");
   expect_in("### `verify`", "warm_start_multipliers",
             std::string("| ") + (o.warm_start_multipliers ? "true" : "false") + " |");
+  expect_in("### `verify`", "obstacle_window", "| " + number(o.obstacle_refinement_window) + " |");
 }
 
 TEST(DocumentedLimits, SolverAndVerifyKeys) {

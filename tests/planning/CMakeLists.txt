@@ -30,6 +30,8 @@ if(TARGET flatquad_compiled)
 endif()
 if(TARGET flatquad_compiled)
   flatquad_add_test(test_plan_speed LABEL fast SOURCES test_plan_speed.cpp LIBS flatquad_compiled)
+  flatquad_add_test(test_obstacle_window LABEL fast SOURCES test_obstacle_window.cpp
+    LIBS flatquad_compiled)
 endif()
 if(TARGET flatquad_compiled)
   # two multi-start plans of a 6-interval problem (seconds): slow

@@ -145,6 +145,9 @@ TEST(FullCollocationSolve, RefusesTheFlatMethodsOptionsNamingTheField) {
   o.obstacle_refinement_stride = 2;
   refused(o, "obstacle_refinement_stride");
   o = PlannerOptions();
+  o.obstacle_refinement_window = 0.5;
+  refused(o, "obstacle_refinement_window");
+  o = PlannerOptions();
   o.initial_rows.push_back({0, 1.0});
   refused(o, "initial_rows");
 }

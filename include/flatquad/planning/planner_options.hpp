@@ -48,6 +48,12 @@ struct PlannerOptions {
   /// obstacle_refinement_stride.
   int refinement_stride = 0;
   int obstacle_refinement_stride = 1;
+  /// Flat method [m]: when the dense check finds an obstacle violated, refinement also imposes
+  /// that obstacle's rows along its whole pass: every (points_per_interval / 10)-th grid point
+  /// of each stretch where the path comes within this distance of the obstacle's margin
+  /// surface. Rows only at the violated points let the next solve slide the cut into the
+  /// neighbouring collocation interval, round after round (docs/planner.md, Section 3). 0: off.
+  double obstacle_refinement_window = 0.0;
   /// Warm-start refinement re-solves with the multipliers too (Ipopt warm_start_init_point).
   /// Off by default: on the paper's scenario a primal-only warm start (x, default barrier
   /// initialization) needs 17 iterations where the primal-dual one needs 72.
@@ -118,6 +124,8 @@ inline void validate_planner_options(const PlannerOptions& o) {
   require(o.refinement_stride >= 0, "PlannerOptions::refinement_stride: expected >= 0 (0: auto)");
   require(o.obstacle_refinement_stride >= 1,
           "PlannerOptions::obstacle_refinement_stride: expected >= 1");
+  require(o.obstacle_refinement_window >= 0.0 && std::isfinite(o.obstacle_refinement_window),
+          "PlannerOptions::obstacle_refinement_window: expected a finite distance >= 0 [m]");
   require(o.abandon_start_margin >= 0.0,
           "PlannerOptions::abandon_start_margin: expected a fraction >= 0 (infinity: never)");
 }

@@ -24,7 +24,9 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -166,13 +168,17 @@ StartOutcome<typename Method::Nlp> run_start(const Method& method, const PlanSta
     ++out.solves;
     out.iterations += result.iterations;
     out.solve_seconds += result.seconds;
-    if (options.log) {
+    // One log line per solve; a converged one says what the dense check found, so that a
+    // refinement that does not converge shows where each round's violation went.
+    const auto log_solve = [&](const std::string& after) {
+      if (!options.log) return;
       options.log(start.label + " solve " + std::to_string(out.solves) + ": " + result.message +
                   ", " + std::to_string(result.iterations) + " iterations, " +
                   std::to_string(out.nlp->num_variables()) + " variables, " +
-                  std::to_string(out.nlp->num_constraints()) + " constraints");
-    }
+                  std::to_string(out.nlp->num_constraints()) + " constraints" + after);
+    };
     if (!nlp::succeeded(result.status)) {
+      log_solve("");
       if (out.converged) {
         out.note = "refinement re-solve failed (" + result.message + ")";
         out.nlp = std::move(out.previous_nlp);  // the NLP the kept solution belongs to
@@ -190,6 +196,13 @@ StartOutcome<typename Method::Nlp> run_start(const Method& method, const PlanSta
     const typename Method::Trajectory trajectory = method.trajectory(*out.nlp, result.x);
     out.check = method.check(trajectory);
     out.verified = out.check.report.passed;
+    if (options.log) {
+      std::ostringstream objective;
+      objective << std::setprecision(6) << result.objective;
+      log_solve(
+          "; objective " + objective.str() + "; dense check " +
+          (out.verified ? std::string("passed") : "failed: " + describe(out.check.report.worst)));
+    }
     std::unique_ptr<Nlp> refined;
     if (!out.verified && result.objective > abandon_above) {
       out.abandoned = true;

@@ -20,6 +20,7 @@
 
 #include <Eigen/Core>
 
+#include "flatquad/geometry/distance.hpp"
 #include "flatquad/geometry/superellipsoid.hpp"
 #include "flatquad/planning/clearance.hpp"
 #include "flatquad/planning/constraint_set.hpp"
@@ -117,6 +118,7 @@ class FlatMethod {
     const std::vector<ConstraintSite> screened = screened_sites(trajectory);
     next.insert(next.end(), screened.begin(), screened.end());
     add_violation_sites(check, &next);
+    if (options_.obstacle_refinement_window > 0.0) add_window_sites(trajectory, check, &next);
     auto refined = std::make_unique<Nlp>(problem_, next, options_.nlp);
     refined->set_initial_point(x);
     return refined;
@@ -138,6 +140,42 @@ class FlatMethod {
         for_each_stride_point(check.violated[f], grid_, stride, [&](double tau) {
           next->push_back({static_cast<int>(f), tau});
         });
+      }
+    }
+  }
+
+  /// PlannerOptions::obstacle_refinement_window: rows of each violated obstacle at every
+  /// (points_per_interval / 10)-th grid point of each stretch where the path is within the
+  /// window of the obstacle's margin surface (exact signed distance, geometry/distance.hpp), and
+  /// at every grid point where it is within 1 cm of it.
+  void add_window_sites(const Trajectory& trajectory, const DenseCheck& check,
+                        std::vector<ConstraintSite>* next) const {
+    constexpr double kActiveArc = 0.01;  // [m]
+    const int stride = std::max(1, problem_.verify.points_per_interval / 10);
+    const double t0 = trajectory.t0(), duration = trajectory.duration();
+    for (std::size_t f = 0; f < families_.size(); ++f) {
+      const ConstraintFamily& fam = families_[f];
+      if (fam.kind != ConstraintFamilyKind::kObstacle || check.violated[f].empty()) continue;
+      const Superellipsoid* ob =
+          fam.index >= 0 && static_cast<std::size_t>(fam.index) < problem_.obstacles.size()
+              ? &problem_.obstacles[static_cast<std::size_t>(fam.index)]
+              : nullptr;
+      const detail::DenseObstacle dense(fam.function, ob != nullptr && ob->moving() ? ob : nullptr);
+      int in_run = -1;
+      for (std::size_t g = 0; g < grid_.size() && g < check.positions.size(); ++g) {
+        const double t = t0 + 0.5 * (grid_[g] + 1.0) * duration;
+        const double d =
+            signed_distance(dense.level_set.surface(), dense.relative(check.positions[g], t));
+        if (!(d < options_.obstacle_refinement_window)) {
+          in_run = -1;
+          continue;
+        }
+        // Where the path touches the margin surface (an active arc: within 1 cm), a row at
+        // every grid point: the plan dips between rows there by its curvature times the
+        // spacing squared, which the dense check would find in the next round.
+        ++in_run;
+        if (d < kActiveArc || in_run % stride == 0)
+          next->push_back({static_cast<int>(f), grid_[g]});
       }
     }
   }

@@ -12,7 +12,8 @@
 // at its nodes only.
 //
 // Options: screening, report_clearance, warm_start_multipliers, initial_trajectory, log and
-// refinement = kPeaks apply; nlp, refinement_stride, obstacle_refinement_stride and
+// refinement = kPeaks apply; nlp, refinement_stride, obstacle_refinement_stride,
+// obstacle_refinement_window and
 // initial_rows are the flat method's and refused (Error naming the field) unless at their
 // defaults.
 #pragma once
@@ -229,6 +230,10 @@ class FullCollocationMethod {
       refuse("obstacle_refinement_stride",
              "full collocation places its own rows along a "
              "violated stretch (FC10), a few per stretch");
+    }
+    if (options.obstacle_refinement_window != defaults.obstacle_refinement_window) {
+      refuse("obstacle_refinement_window",
+             "full collocation places its own rows along a violated stretch (FC10)");
     }
     if (options.predict_rows != defaults.predict_rows) {
       refuse("predict_rows", "full collocation screens its rows against the guess instead");
