@@ -33,7 +33,8 @@ struct Refined {
 };
 
 // The NLP after the first refinement of the straight-line start (which crosses block 1).
-Refined refine_guess(const PlanningProblem& p, const PlannerOptions& o, const detail::FlatMethod& m) {
+Refined refine_guess(const PlanningProblem& p, const PlannerOptions& o,
+                     const detail::FlatMethod& m) {
   const std::vector<detail::PlanStart> starts = detail::plan_starts(m, p, o);
   EXPECT_FALSE(starts.empty());
   const std::unique_ptr<FlatPlanningNlp> nlp = m.first_nlp(starts[0]);
@@ -119,9 +120,10 @@ TEST(ObstacleWindow, OffByDefaultAndItsPlanIsVerified) {
   ASSERT_EQ(r.status, PlanStatus::kVerified) << r.message;
   // verified on the planner's dense grid, checked again here from the returned trajectory
   const detail::FlatMethod method(p, o);
-  const VerificationReport check = check_dense_grid(p, constraint_families(p), r.trajectory.bspline(),
-                                                    method.grid(), p.verify.tolerance)
-                                       .report;
+  const VerificationReport check =
+      check_dense_grid(p, constraint_families(p), r.trajectory.bspline(), method.grid(),
+                       p.verify.tolerance)
+          .report;
   EXPECT_TRUE(check.passed) << describe(check.worst);
   // a local optimum at least as good as without the window (measured: 44.1405 against 44.1604,
   // the window's first re-solve lands nearer the obstacle's active arc)
