@@ -15,7 +15,8 @@ Figures (PNG, 8 x 5 in at 100 dpi, no display needed):
   rms_vs_<column>.png     RMS 3-D error against each sampled value, one per sampled column
   plan_time.png           empirical CDF of each solver's planning time (all valid runs)
   plan_cost.png           histogram of each solver's cost (verified plans)
-  plan_cost_pairs.png     cost of one solver against the other on the same scenes (two solvers)
+  plan_cost_pairs.png     cost of one solver against the other on the same scenes (two solvers;
+                          log axes when the costs span more than a decade)
 Exit status: 0 done, 2 DIR is not a finished campaign directory.
 """
 
@@ -252,6 +253,9 @@ def draw(directory, out_dir):
                 ax.scatter(pts[:, 0], pts[:, 1], s=8, alpha=0.6)
                 lo, hi = pts.min(), pts.max()
                 ax.plot([lo, hi], [lo, hi], color="0.5", linewidth=1, label="equal cost")
+                if lo > 0 and hi / lo > 10:  # costs over decades: the bulk would sit in a corner
+                    ax.set_xscale("log")
+                    ax.set_yscale("log")
                 ax.legend()
             ax.set_xlabel(f"cost, {a}")
             ax.set_ylabel(f"cost, {b}")

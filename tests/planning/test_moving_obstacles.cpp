@@ -122,25 +122,6 @@ TEST(MovingObstacles, RowValuesAreTheLevelSetAtTheObstaclesPositionAtEachRowTime
   }
 }
 
-// A crossing: the vehicle flies (0, 0, 1) -> (5, 11, 1) in 5 s; a cylinder crosses the straight
-// line at its midpoint at t = 2.5 s.
-PlanningProblem crossing(bool moving) {
-  PlanningProblem p;
-  p.name = "crossing";
-  p.horizon.duration = 5.0;
-  p.start.position = {0, 0, 1};
-  p.goal.position = {5, 11, 1};
-  Superellipsoid ob;
-  ob.name = "crosser";
-  ob.center = {0.6793, 6.3276, 1.0};
-  ob.semi_axes = {0.5, 0.5, 3.0};
-  ob.exponents = {2, 2, 10};
-  if (moving) ob.motion = ObstacleMotion::constant_velocity({0.7283, -0.3310, 0.0}, 0.0);
-  p.obstacles.push_back(ob);
-  p.safety_margin = SafetyMargin{0.1, SafetyMarginKind::kDistance};
-  return p;
-}
-
 // The smallest Euclidean distance from the plan to the obstacle's nominal surface at its true
 // position, on a fine uniform grid, with the centre computed here (not by the library).
 double true_clearance(const FlatTrajectory& traj, const Superellipsoid& ob,
@@ -157,7 +138,7 @@ double true_clearance(const FlatTrajectory& traj, const Superellipsoid& ob,
 }
 
 TEST(MovingObstacles, OfflinePlanIsVerifiedAtTheObstaclesTruePositions) {
-  const PlanningProblem p = crossing(true);
+  const PlanningProblem p = fqt::crossing_problem(true);
   const PlanResult r = plan(p, PlannerOptions::every_row());
   ASSERT_EQ(r.status, PlanStatus::kVerified) << r.message;
   const Eigen::Vector3d v(0.7283, -0.3310, 0.0);
@@ -183,13 +164,13 @@ TEST(MovingObstacles, OfflinePlanIsVerifiedAtTheObstaclesTruePositions) {
   EXPECT_NEAR(r.verification.min_obstacle_clearance, clearance, 1e-6);
   EXPECT_GT(clearance, 0.09);
   // the plan made for the obstacle standing where it starts crosses the moving one
-  const PlanResult frozen = plan(crossing(false), PlannerOptions::every_row());
+  const PlanResult frozen = plan(fqt::crossing_problem(false), PlannerOptions::every_row());
   ASSERT_EQ(frozen.status, PlanStatus::kVerified) << frozen.message;
   EXPECT_LT(true_clearance(frozen.trajectory.bspline(), p.obstacles[0], v, 20000), 0.0);
 }
 
 TEST(MovingObstacles, PathAndConstantVelocityPlanTheSame) {
-  PlanningProblem a = crossing(true), b = crossing(true);
+  PlanningProblem a = fqt::crossing_problem(true), b = fqt::crossing_problem(true);
   const Eigen::Vector3d v(0.7283, -0.3310, 0.0);
   b.obstacles[0].motion = ObstacleMotion::along([v](double t) {
     ObstaclePathSample s;
@@ -226,7 +207,7 @@ TEST(MovingObstacles, AStandingMotionPlansBitForBitAsAStaticObstacle) {
 }
 
 TEST(MovingObstacles, FullCollocationRefusesThemInWords) {
-  PlanningProblem p = crossing(true);
+  PlanningProblem p = fqt::crossing_problem(true);
   p.method = PlanningMethod::kFullCollocation;
   const PlanResult r = plan(p);
   EXPECT_EQ(r.status, PlanStatus::kInvalidProblem);

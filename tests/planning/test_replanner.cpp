@@ -10,29 +10,12 @@
 #include "flatquad/geometry/distance.hpp"
 #include "flatquad/planning/planner.hpp"
 #include "flatquad/planning/replanner.hpp"
+#include "planning_test_helpers.hpp"
 
 namespace {
 
 using namespace flatquad;
-
-// (0, 0, 1) -> (5, 11, 1) in 5 s; a cylinder crosses the straight line at its midpoint at 2.5 s.
-PlanningProblem crossing(bool moving, const std::string& solver = "ipopt") {
-  PlanningProblem p;
-  p.name = "crossing";
-  p.horizon.duration = 5.0;
-  p.start.position = {0, 0, 1};
-  p.goal.position = {5, 11, 1};
-  Superellipsoid ob;
-  ob.name = "crosser";
-  ob.center = {0.6793, 6.3276, 1.0};
-  ob.semi_axes = {0.5, 0.5, 3.0};
-  ob.exponents = {2, 2, 10};
-  if (moving) ob.motion = ObstacleMotion::constant_velocity({0.7283, -0.3310, 0.0}, 0.0);
-  p.obstacles.push_back(ob);
-  p.safety_margin = SafetyMargin{0.1, SafetyMarginKind::kDistance};
-  p.solver.name = solver;
-  return p;
-}
+namespace fqt = flatquad::testing;
 
 double max_relative_jet_gap(const FlatJet& a, const FlatJet& b) {
   double gap = 0.0;
@@ -46,7 +29,7 @@ double max_relative_jet_gap(const FlatJet& a, const FlatJet& b) {
 
 TEST(Replanner, EverySpliceContinuesTheJetToSnap) {
   // the obstacle's predicted velocity changes at every update, so every update solves
-  PlanningProblem p = crossing(true);
+  PlanningProblem p = fqt::crossing_problem(true);
   ReplannerOptions o;
   o.keep_valid_plan = false;
   Replanner r(p, o);
@@ -73,7 +56,7 @@ TEST(Replanner, EverySpliceContinuesTheJetToSnap) {
 }
 
 TEST(Replanner, ARejectedReplanKeepsThePreviousPlan) {
-  PlanningProblem p = crossing(true);
+  PlanningProblem p = fqt::crossing_problem(true);
   ReplannerOptions o;
   o.keep_valid_plan = false;
   o.customize = [](int index, PlanningProblem& q, PlannerOptions&) {
@@ -105,7 +88,7 @@ TEST(Replanner, ARejectedReplanKeepsThePreviousPlan) {
 
 TEST(Replanner, AnUnchangedWorldFliesTheSinglePlan) {
   // static obstacle, any rate: the reference stays the first plan bit for bit
-  const PlanningProblem p = crossing(false);
+  const PlanningProblem p = fqt::crossing_problem(false);
   const PlanResult single = plan(p, PlannerOptions::every_row());
   ASSERT_EQ(single.status, PlanStatus::kVerified);
   for (const double rate : {2.0, 10.0, 50.0}) {
@@ -128,7 +111,7 @@ TEST(Replanner, SolvingAtEveryUpdateStaysNearTheSinglePlan) {
   // The optimum of the rest of a degree-11 polynomial with its jet fixed to snap is not the
   // tail of the whole flight's optimum, so the flight drifts (0.18 m over 49 replans here,
   // docs/replanning.md) but stays near.
-  const PlanningProblem p = crossing(false);
+  const PlanningProblem p = fqt::crossing_problem(false);
   const PlanResult single = plan(p, PlannerOptions::every_row());
   ASSERT_EQ(single.status, PlanStatus::kVerified);
   ReplannerOptions o;
@@ -162,7 +145,7 @@ TEST(Replanner, SolvingAtEveryUpdateStaysNearTheSinglePlan) {
 
 TEST(Replanner, IsDeterministic) {
   auto run = [] {
-    PlanningProblem p = crossing(true, "nlopt");
+    PlanningProblem p = fqt::crossing_problem(true, "nlopt");
     ReplannerOptions o;
     o.keep_valid_plan = false;
     Replanner r(p, o);
@@ -177,7 +160,7 @@ TEST(Replanner, IsDeterministic) {
 }
 
 TEST(Replanner, ARecedingWindowEndsOnTheReference) {
-  PlanningProblem p = crossing(false);
+  PlanningProblem p = fqt::crossing_problem(false);
   p.obstacles.clear();
   ReplannerOptions o;
   o.window = 1.5;
@@ -196,7 +179,7 @@ TEST(Replanner, ARecedingWindowEndsOnTheReference) {
 
 TEST(Replanner, EveryAcceptedSegmentAvoidsTheMovingObstacle) {
   // the obstacle curves; the replanner only knows its position and velocity at each update
-  PlanningProblem p = crossing(true, "nlopt");
+  PlanningProblem p = fqt::crossing_problem(true, "nlopt");
   const Eigen::Vector3d v(0.7283, -0.3310, 0.0);
   auto truth = [&](double t) {
     return Eigen::Vector3d(p.obstacles[0].center + v * t + Eigen::Vector3d(0, 0.15 * t * t, 0));

@@ -1,12 +1,14 @@
 // Helpers shared by the planning and solver tests: a random planning problem that exercises every
-// constraint family and a free horizon, and independent dense checks of a trajectory. The
-// finite-difference twin of an nlp::Problem's derivatives is derivative_check.hpp.
+// constraint family and a free horizon, a crossing with a moving obstacle, and independent dense
+// checks of a trajectory. The finite-difference twin of an nlp::Problem's derivatives is
+// derivative_check.hpp.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -64,6 +66,27 @@ inline PlanningProblem random_planning_problem(unsigned seed) {
     p.obstacles.push_back(ob);
   }
   p.safety_margin = SafetyMargin{0.1, SafetyMarginKind::kDistance};
+  return p;
+}
+
+/// A crossing: the vehicle flies (0, 0, 1) -> (5, 11, 1) in 5 s; a cylinder (radius 0.5 m, margin
+/// 0.1 m) crosses the straight line at its midpoint at t = 2.5 s when `moving`, and stands at its
+/// t = 0 position otherwise.
+inline PlanningProblem crossing_problem(bool moving, const std::string& solver = "ipopt") {
+  PlanningProblem p;
+  p.name = "crossing";
+  p.horizon.duration = 5.0;
+  p.start.position = {0, 0, 1};
+  p.goal.position = {5, 11, 1};
+  Superellipsoid ob;
+  ob.name = "crosser";
+  ob.center = {0.6793, 6.3276, 1.0};
+  ob.semi_axes = {0.5, 0.5, 3.0};
+  ob.exponents = {2, 2, 10};
+  if (moving) ob.motion = ObstacleMotion::constant_velocity({0.7283, -0.3310, 0.0}, 0.0);
+  p.obstacles.push_back(ob);
+  p.safety_margin = SafetyMargin{0.1, SafetyMarginKind::kDistance};
+  p.solver.name = solver;
   return p;
 }
 
