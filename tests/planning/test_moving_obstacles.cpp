@@ -141,7 +141,7 @@ TEST(MovingObstacles, OfflinePlanIsVerifiedAtTheObstaclesTruePositions) {
   const PlanningProblem p = fqt::crossing_problem(true);
   const PlanResult r = plan(p, PlannerOptions::every_row());
   ASSERT_EQ(r.status, PlanStatus::kVerified) << r.message;
-  const Eigen::Vector3d v(0.7283, -0.3310, 0.0);
+  const Eigen::Vector3d v = fqt::crossing_velocity();
   const double clearance = true_clearance(r.trajectory.bspline(), p.obstacles[0], v, 20000);
   // the constraint (margin included) holds on the planner's dense grid with the obstacle where
   // it truly is at each grid time (centre computed here)
@@ -171,7 +171,7 @@ TEST(MovingObstacles, OfflinePlanIsVerifiedAtTheObstaclesTruePositions) {
 
 TEST(MovingObstacles, PathAndConstantVelocityPlanTheSame) {
   PlanningProblem a = fqt::crossing_problem(true), b = fqt::crossing_problem(true);
-  const Eigen::Vector3d v(0.7283, -0.3310, 0.0);
+  const Eigen::Vector3d v = fqt::crossing_velocity();
   b.obstacles[0].motion = ObstacleMotion::along([v](double t) {
     ObstaclePathSample s;
     s.displacement = v * t;

@@ -39,8 +39,8 @@ TEST(Replanner, EverySpliceContinuesTheJetToSnap) {
     const double t = 0.15 * k;
     std::vector<Superellipsoid> known = p.obstacles;
     known[0].center = p.obstacles[0].center_at(t);
-    known[0].motion = ObstacleMotion::constant_velocity(
-        Eigen::Vector3d(0.7283, -0.3310, 0.0) * (1.0 + 0.02 * std::sin(k)), t);
+    known[0].motion =
+        ObstacleMotion::constant_velocity(fqt::crossing_velocity() * (1.0 + 0.02 * std::sin(k)), t);
     const FlatJet before = r.reference().jet<4>(t);
     const ReplanResult u = r.update(t, before, known);
     if (!u.attempted) continue;
@@ -180,7 +180,7 @@ TEST(Replanner, ARecedingWindowEndsOnTheReference) {
 TEST(Replanner, EveryAcceptedSegmentAvoidsTheMovingObstacle) {
   // the obstacle curves; the replanner only knows its position and velocity at each update
   PlanningProblem p = fqt::crossing_problem(true, "nlopt");
-  const Eigen::Vector3d v(0.7283, -0.3310, 0.0);
+  const Eigen::Vector3d v = fqt::crossing_velocity();
   auto truth = [&](double t) {
     return Eigen::Vector3d(p.obstacles[0].center + v * t + Eigen::Vector3d(0, 0.15 * t * t, 0));
   };

@@ -14,10 +14,12 @@
 #include "flatquad/planning/replanner.hpp"
 #include "flatquad/planning/verification.hpp"
 #include "flatquad/spline/collocation.hpp"
+#include "planning_test_helpers.hpp"
 
 namespace {
 
 using namespace flatquad;
+namespace fqt = flatquad::testing;
 
 // (0, 0, 1) -> (5, 11, 1) in 5 s with a 2 m-wide pillar on the straight line at 2/3 of the way,
 // unknown to the first plan.
@@ -141,7 +143,7 @@ MovingFlight fly_past_moving_obstacle(const ReplannerOptions& options) {
   PlanningProblem p = open_field();
   Superellipsoid ob = pillar();
   ob.center = {0.6793, 6.3276, 1.0};
-  ob.motion = ObstacleMotion::constant_velocity({0.7283, -0.3310, 0.0}, 0.0);
+  ob.motion = ObstacleMotion::constant_velocity(fqt::crossing_velocity(), 0.0);
   p.obstacles = {ob};
   ReplannerOptions o = options;
   o.planner = PlannerOptions{};
@@ -153,8 +155,8 @@ MovingFlight fly_past_moving_obstacle(const ReplannerOptions& options) {
     const double t = 0.1 * k;
     std::vector<Superellipsoid> known = p.obstacles;
     known[0].center = ob.center_at(t);
-    known[0].motion = ObstacleMotion::constant_velocity(
-        Eigen::Vector3d(0.7283, -0.3310, 0.0) * (1.0 + 0.02 * std::sin(k)), t);
+    known[0].motion =
+        ObstacleMotion::constant_velocity(fqt::crossing_velocity() * (1.0 + 0.02 * std::sin(k)), t);
     const ReplanResult u = r.update(t, known);
     if (!u.attempted) continue;
     out.solves += u.solves;

@@ -69,6 +69,9 @@ inline PlanningProblem random_planning_problem(unsigned seed) {
   return p;
 }
 
+/// The crossing obstacle's velocity [m/s] (crossing_problem).
+inline Eigen::Vector3d crossing_velocity() { return {0.7283, -0.3310, 0.0}; }
+
 /// A crossing: the vehicle flies (0, 0, 1) -> (5, 11, 1) in 5 s; a cylinder (radius 0.5 m, margin
 /// 0.1 m) crosses the straight line at its midpoint at t = 2.5 s when `moving`, and stands at its
 /// t = 0 position otherwise.
@@ -83,7 +86,7 @@ inline PlanningProblem crossing_problem(bool moving, const std::string& solver =
   ob.center = {0.6793, 6.3276, 1.0};
   ob.semi_axes = {0.5, 0.5, 3.0};
   ob.exponents = {2, 2, 10};
-  if (moving) ob.motion = ObstacleMotion::constant_velocity({0.7283, -0.3310, 0.0}, 0.0);
+  if (moving) ob.motion = ObstacleMotion::constant_velocity(crossing_velocity(), 0.0);
   p.obstacles.push_back(ob);
   p.safety_margin = SafetyMargin{0.1, SafetyMarginKind::kDistance};
   p.solver.name = solver;
