@@ -15,7 +15,7 @@ function(flatquad_add_test name)
 endfunction()
 
 # One folder per area, each with its own CMakeLists.txt calling flatquad_add_test().
-foreach(area autodiff spline flatness trajectory geometry solvers planning control simulation cli
+foreach(area autodiff spline flatness model trajectory geometry solvers planning control simulation cli
         hardening figures campaign repository python)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})

@@ -9,3 +9,5 @@ if(TARGET flatquad::cvode)
 endif()
 flatquad_add_test(test_step_allocations LABEL fast SOURCES test_step_allocations.cpp
   ${PROJECT_SOURCE_DIR}/tests/support/allocation_counter.cpp)
+flatquad_add_test(test_compensated_controller LABEL fast SOURCES test_compensated_controller.cpp
+  ${PROJECT_SOURCE_DIR}/tests/support/allocation_counter.cpp)

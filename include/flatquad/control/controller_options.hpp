@@ -125,6 +125,10 @@ struct ControllerOptions {
   /// |theta| or |phi| reaches it. The default is the Euler singularity itself (90 deg, ERRATA
   /// item 24); a smaller value stops a simulation earlier.
   double attitude_limit = 1.5707963267948966;
+  /// fb_dob, ff_dob: the least thrust acceleration g + v3 - w_z the law commands [m/s^2]. Below
+  /// it the vertical channel saturates there (zero derivatives) instead of failing with
+  /// kThrustNotUpward; 0 (default): no floor, the guard stops the step.
+  double min_thrust_acceleration = 0.0;
 };
 
 }  // namespace flatquad

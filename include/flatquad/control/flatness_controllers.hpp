@@ -64,6 +64,11 @@ class FlatnessController {
                 options.attitude_limit <= 1.5707963267948966,
             "attitude_limit: expected a limit in (0, pi/2] rad, got " +
                 std::to_string(options.attitude_limit));
+    require(std::isfinite(options.min_thrust_acceleration) &&
+                options.min_thrust_acceleration >= 0.0 &&
+                options.min_thrust_acceleration < vehicle.gravity,
+            "min_thrust_acceleration: expected a value in [0, g) m/s^2, got " +
+                std::to_string(options.min_thrust_acceleration));
     require(options.robust.loop_max_iterations >= 1 && options.robust.loop_tolerance > 0.0,
             "robust loop: expected loop_max_iterations >= 1 and loop_tolerance > 0");
     if (robust()) robust_.emplace(options.gains, options.robust);
@@ -169,6 +174,13 @@ class FlatnessController {
     thrust.v3_bar = c.v3_bar - w.translational(2, 0);
     thrust.v3_bar_dot = c.v3_bar_dot - w.translational(2, 1);
     thrust.v3_bar_ddot = c.v3_bar_ddot - w.translational(2, 2);
+    // The thrust floor (ControllerOptions::min_thrust_acceleration): a thrust acceleration below
+    // it is held at it, with zero derivatives (saturated), instead of failing the guard.
+    const double floor = options_.min_thrust_acceleration;
+    if (floor > 0.0 && !(g + thrust.v3_bar >= floor)) {
+      thrust.v3_bar = floor - g;
+      thrust.v3_bar_dot = thrust.v3_bar_ddot = 0.0;
+    }
     if (!(g + thrust.v3_bar > 0.0)) {
       out.status = ControlStatus::kThrustNotUpward;
       return out;

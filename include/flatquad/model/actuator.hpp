@@ -10,11 +10,13 @@
 // centre of mass; its thrust f_i [N] acts along body +z and its drag torque c s_i f_i about body
 // +z (c the thrust-to-torque ratio [m], s_i = +1 or -1 its spin). With the arm length l:
 //
-//   tau_x = l sum_i sin(alpha_i) f_i,   tau_y = -l sum_i cos(alpha_i) f_i,   tau_z = c sum_i s_i f_i
+//   tau_x = l sum_i sin(alpha_i) f_i,   tau_y = -l sum_i cos(alpha_i) f_i,   tau_z = c sum_i s_i
+//   f_i
 //
 // so that (A1), the allocation matrix A:
 //
-//   u1 = sum_i f_i,   u2 = tau_y / l = -sum_i cos(alpha_i) f_i,   u3 = tau_x / l = sum_i sin(alpha_i) f_i
+//   u1 = sum_i f_i,   u2 = tau_y / l = -sum_i cos(alpha_i) f_i,   u3 = tau_x / l = sum_i
+//   sin(alpha_i) f_i
 //
 // Layouts: plus, alpha = (0, 90, 180, 270) deg; x, alpha = (45, 135, 225, 315) deg; spins
 // s = (+1, -1, +1, -1) in both. A positive u2 raises theta, tilting the thrust towards +x (the
@@ -78,16 +80,17 @@ struct RotorOptions {
 
   /// Throws Error naming `name` (e.g. "track.plant.actuator") for values outside their domain.
   void validate(const std::string& name) const {
-    require(std::isfinite(torque_ratio) && torque_ratio > 0.0,
-            name + ".torque_ratio: expected a finite ratio > 0 m, got " +
-                std::to_string(torque_ratio));
-    require(std::isfinite(thrust_min) && thrust_min >= 0.0,
-            name + ".thrust_min: expected a finite thrust >= 0 N, got " +
-                std::to_string(thrust_min));
+    require(
+        std::isfinite(torque_ratio) && torque_ratio > 0.0,
+        name + ".torque_ratio: expected a finite ratio > 0 m, got " + std::to_string(torque_ratio));
+    require(
+        std::isfinite(thrust_min) && thrust_min >= 0.0,
+        name + ".thrust_min: expected a finite thrust >= 0 N, got " + std::to_string(thrust_min));
     require(!std::isnan(thrust_max) && thrust_max > thrust_min,
             name + ".thrust_max: expected a thrust above thrust_min (" +
                 std::to_string(thrust_min) + " N), got " + std::to_string(thrust_max));
-    for (const auto& [value, key] : {std::pair{lag_up, "lag_up"}, std::pair{lag_down, "lag_down"}}) {
+    for (const auto& [value, key] :
+         {std::pair{lag_up, "lag_up"}, std::pair{lag_down, "lag_down"}}) {
       require(std::isfinite(value) && value >= 0.0 && value <= 10.0,
               name + "." + key + ": expected a time constant in [0, 10] s, got " +
                   std::to_string(value));
@@ -109,10 +112,10 @@ class RotorAllocation {
     for (int i = 0; i < 4; ++i) {
       const double alpha = offset + 0.5 * pi * i;
       // Exact zeros on the axes (cos(pi/2) is 6e-17 in floating point).
-      const double c = options.layout == RotorLayout::kPlus ? std::round(std::cos(alpha))
-                                                            : std::cos(alpha);
-      const double s = options.layout == RotorLayout::kPlus ? std::round(std::sin(alpha))
-                                                            : std::sin(alpha);
+      const double c =
+          options.layout == RotorLayout::kPlus ? std::round(std::cos(alpha)) : std::cos(alpha);
+      const double s =
+          options.layout == RotorLayout::kPlus ? std::round(std::sin(alpha)) : std::sin(alpha);
       forward_(0, i) = 1.0;
       forward_(1, i) = -c;
       forward_(2, i) = s;

@@ -1,0 +1,2 @@
+# model/: the rotors (allocation, saturation, lag).
+flatquad_add_test(test_actuator LABEL fast SOURCES test_actuator.cpp)
