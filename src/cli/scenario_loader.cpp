@@ -718,8 +718,38 @@ State load_offset(const YamlValue& v) {
   return x;
 }
 
+// `track.plant.actuator`: the rotors. Values are mapped as written; RotorOptions::validate (via
+// validate_simulation_options) checks them.
+RotorOptions load_actuator(const YamlValue& v) {
+  const YamlMap m =
+      v.map({"layout", "torque_ratio", "thrust_min", "thrust_max", "lag", "lag_up", "lag_down"});
+  RotorOptions o;
+  if (auto l = m.find("layout"))
+    o.layout = l->choice({"x", "plus"}) == "plus" ? RotorLayout::kPlus : RotorLayout::kX;
+  if (auto c = m.find("torque_ratio")) o.torque_ratio = c->number();
+  if (auto f = m.find("thrust_min")) o.thrust_min = f->number();
+  if (auto f = m.find("thrust_max")) o.thrust_max = f->number();
+  m.exclusive("lag", "lag_up");
+  m.exclusive("lag", "lag_down");
+  if (auto l = m.find("lag")) o.lag_up = o.lag_down = l->number();
+  if (auto l = m.find("lag_up")) o.lag_up = l->number();
+  if (auto l = m.find("lag_down")) o.lag_down = l->number();
+  return o;
+}
+
+// A signed scalar given in `key` (SI) or `key_deg` (degrees -> radians).
+std::optional<double> signed_angle(const YamlMap& m, const std::string& key) {
+  m.exclusive(key, key + "_deg");
+  if (auto v = m.find(key)) return v->number();
+  if (auto v = m.find(key + "_deg")) return v->number() * kDegree;
+  return std::nullopt;
+}
+
 void load_plant(const YamlValue& v, double horizon_hint, TrackSpec* t) {
-  const YamlMap m = v.map({"arm_length_error", "disturbances", "noise", "initial_offset"});
+  const YamlMap m =
+      v.map({"arm_length_error", "disturbances", "noise", "initial_offset", "model", "actuator",
+             "measurement_delay", "input_delay", "inertia_products", "yaw_loop", "initial_yaw",
+             "initial_yaw_deg", "initial_yaw_rate", "initial_yaw_rate_deg"});
   if (auto a = m.find("arm_length_error")) {
     t->plant.arm_length_error = a->number();
     if (!(t->plant.arm_length_error > -1.0 && t->plant.arm_length_error <= 10.0)) {
@@ -767,6 +797,51 @@ void load_plant(const YamlValue& v, double horizon_hint, TrackSpec* t) {
     if (auto r = nm.find("rate")) t->plant.noise.rate = r->positive();
   }
   if (auto o = m.find("initial_offset")) t->plant.initial_offset = load_offset(*o);
+  if (auto x = m.find("model")) {
+    t->plant.model = x->choice({"paper", "rigid_body"}) == "rigid_body" ? PlantModel::kRigidBody
+                                                                        : PlantModel::kPaper;
+  }
+  if (auto a = m.find("actuator")) {
+    t->plant.has_actuator = true;
+    t->plant.actuator = load_actuator(*a);
+  }
+  if (auto d = m.find("measurement_delay")) t->plant.measurement_delay = d->number();
+  if (auto d = m.find("input_delay")) t->plant.input_delay = d->number();
+  // The rigid body's keys.
+  const bool rigid = t->plant.model == PlantModel::kRigidBody;
+  for (const char* key : {"inertia_products", "yaw_loop", "initial_yaw", "initial_yaw_deg",
+                          "initial_yaw_rate", "initial_yaw_rate_deg"}) {
+    if (auto k = m.find(key); k && !rigid) {
+      k->fail("needs model: rigid_body (the paper's plant has no yaw and a diagonal inertia)");
+    }
+  }
+  RigidBodyOptions& rb = t->plant.rigid_body;
+  if (auto p = m.find("inertia_products")) rb.inertia_products = vec3(*p);
+  if (auto y = m.find("yaw_loop")) {
+    const YamlMap ym = y->map({"bandwidth"});
+    if (auto b = ym.find("bandwidth")) rb.yaw_loop.bandwidth = b->number();
+  }
+  if (auto a = signed_angle(m, "initial_yaw")) rb.initial_yaw = *a;
+  if (auto r = signed_angle(m, "initial_yaw_rate")) rb.initial_yaw_rate = *r;
+}
+
+// The library's checks name the key of a bad value ("plant.actuator.lag_up: expected ...",
+// relative to `track`): the message points at that key in the file (or at the deepest part of
+// its path that the file has) and keeps what follows the key.
+[[noreturn]] void fail_at_library_key(const YamlValue& track, const std::string& what) {
+  const std::size_t colon = what.find(": ");
+  if (colon == std::string::npos) track.fail(what);
+  const std::string key = what.substr(0, colon);
+  YamlValue at = track;
+  std::istringstream parts(key);
+  std::string part;
+  while (std::getline(parts, part, '.')) {
+    std::optional<YamlValue> next;
+    if (at.is_map()) next = at.open_map().find(part);
+    if (!next) at.fail(child_path("track", key) + ": " + what.substr(colon + 2));
+    at = *next;
+  }
+  at.fail(what.substr(colon + 2));
 }
 
 void load_integrator(const YamlValue& v, TrackSpec* t) {
@@ -858,7 +933,7 @@ ObserverOptions load_observer(const YamlValue& v) {
 }
 
 TrackSpec load_track(const YamlValue& v, const PlanningProblem* plan,
-                     const ExpressionConstants& constants) {
+                     const ExpressionConstants& constants, const VehicleParameters& vehicle) {
   const YamlMap m =
       v.map({"controllers", "gains", "poles", "robust", "feedforward_reconstruction",
              "attitude_limit", "attitude_limit_deg", "plant", "integrator", "divergence_limit",
@@ -993,6 +1068,16 @@ TrackSpec load_track(const YamlValue& v, const PlanningProblem* plan,
     if (!(deg > 0.0 && deg <= 90.0)) a->expected("a limit in (0, 90] deg");
     t.controller.attitude_limit = std::min(deg * kDegree, kPi / 2);
   }
+  // The plant's options as the library checks them (delays against the control rate, rotors,
+  // the rigid body's inertia).
+  try {
+    validate_simulation_options(t.plant, t.simulation);
+    validate_plant_options(t.plant, vehicle);
+  } catch (const InputError&) {
+    throw;
+  } catch (const Error& e) {
+    fail_at_library_key(v, e.what());
+  }
 
   // Sizes: samples per run and control steps.
   const double duration = t.simulation.duration > 0.0 ? t.simulation.duration : horizon_hint;
@@ -1030,7 +1115,8 @@ Scenario load_root(const YamlValue& root, const std::string& file, const LoadOpt
     root.fail("missing required key 'plan'");
   }
   if (auto t = m.find("track")) {
-    s.track = load_track(*t, s.has_plan ? &s.problem : nullptr, options.disturbance_constants);
+    s.track = load_track(*t, s.has_plan ? &s.problem : nullptr, options.disturbance_constants,
+                         s.problem.vehicle);
     s.has_track = true;
   } else if (options.require_track) {
     root.fail("missing required key 'track' (flatquad-track needs a track section)");

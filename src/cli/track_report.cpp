@@ -14,15 +14,31 @@ std::string track_csv(const SimulationResult& result) {
 }
 
 std::vector<std::string> track_csv_columns(ControllerKind controller) {
+  return track_csv_columns(controller, TrackCsvExtras{});
+}
+
+std::vector<std::string> track_csv_columns(ControllerKind controller,
+                                           const TrackCsvExtras& extras) {
   std::vector<std::string> columns = kTrackCsvColumns;
   if (has_observer(controller)) {
     columns.insert(columns.end(), kTrackEstimateColumns.begin(), kTrackEstimateColumns.end());
+  }
+  if (extras.actuator) {
+    columns.insert(columns.end(), kTrackActuatorColumns.begin(), kTrackActuatorColumns.end());
+  }
+  if (extras.rigid_body) {
+    columns.insert(columns.end(), kTrackRigidBodyColumns.begin(), kTrackRigidBodyColumns.end());
   }
   return columns;
 }
 
 std::vector<double> track_csv_row(const TrackingSample& s, ControllerKind controller,
                                   const VehicleParameters& vehicle) {
+  return track_csv_row(s, controller, vehicle, TrackCsvExtras{});
+}
+
+std::vector<double> track_csv_row(const TrackingSample& s, ControllerKind controller,
+                                  const VehicleParameters& vehicle, const TrackCsvExtras& extras) {
   using namespace state_index;
   const State& X = s.state;
   std::vector<double> row{s.t,        s.reference[0], s.reference[1], s.reference[2], X[kX],
@@ -36,20 +52,29 @@ std::vector<double> track_csv_row(const TrackingSample& s, ControllerKind contro
     const Eigen::Matrix<double, 5, 1> d = w.in_disturbance_units(vehicle);
     for (int c = 0; c < 5; ++c) row.push_back(d[c]);
   }
+  if (extras.actuator) {
+    for (int c = 0; c < 3; ++c) row.push_back(s.command[c]);
+    for (int c = 0; c < 4; ++c) row.push_back(s.rotor_thrusts[c]);
+  }
+  if (extras.rigid_body) {
+    row.push_back(s.psi);
+    row.push_back(s.psi_dot);
+  }
   return row;
 }
 
 std::string track_csv(const SimulationResult& result, ControllerKind controller,
                       const VehicleParameters& vehicle) {
   std::string out;
-  const std::vector<std::string> columns = track_csv_columns(controller);
+  const TrackCsvExtras extras = track_csv_extras(result);
+  const std::vector<std::string> columns = track_csv_columns(controller, extras);
   for (std::size_t i = 0; i < columns.size(); ++i) {
     if (i > 0) out += ',';
     out += columns[i];
   }
   out += '\n';
   for (const TrackingSample& s : result.samples) {
-    const std::vector<double> row = track_csv_row(s, controller, vehicle);
+    const std::vector<double> row = track_csv_row(s, controller, vehicle, extras);
     for (std::size_t c = 0; c < row.size(); ++c) {
       if (c > 0) out += ',';
       append_number(out, row[c]);

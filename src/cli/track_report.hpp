@@ -43,20 +43,48 @@ struct TrackOutcome {
 inline const std::vector<std::string> kTrackEstimateColumns{"dx_hat", "dy_hat", "dz_hat",
                                                             "dtheta_hat", "dphi_hat"};
 
+/// The columns a plant with rotors (track.plant.actuator) adds: the command (u1, u2, u3) the
+/// rotors receive (after the input delay; u1..u3 are the applied inputs) and the four rotor
+/// thrusts [N].
+inline const std::vector<std::string> kTrackActuatorColumns{"u1_cmd", "u2_cmd", "u3_cmd", "f1",
+                                                            "f2",     "f3",     "f4"};
+
+/// The columns the rigid plant (track.plant.model: rigid_body) adds: yaw [rad] and its rate
+/// [rad/s].
+inline const std::vector<std::string> kTrackRigidBodyColumns{"psi", "psi_dot"};
+
+/// Which of the plant's columns a run has (after the estimate columns, in this order).
+struct TrackCsvExtras {
+  bool actuator = false;
+  bool rigid_body = false;
+};
+
+/// The extras of a run's result.
+inline TrackCsvExtras track_csv_extras(const SimulationResult& result) {
+  return TrackCsvExtras{result.actuator, result.rigid_body};
+}
+
 /// The columns of track_<name>.csv for `controller`: kTrackCsvColumns, then
-/// kTrackEstimateColumns when it carries an observer.
+/// kTrackEstimateColumns when it carries an observer (without the plant's extras).
 std::vector<std::string> track_csv_columns(ControllerKind controller);
+
+/// The same, then kTrackActuatorColumns and kTrackRigidBodyColumns as `extras` says.
+std::vector<std::string> track_csv_columns(ControllerKind controller, const TrackCsvExtras& extras);
 
 /// One row of it: the sample's values in the order of track_csv_columns(controller), the
 /// estimates in the vehicle's disturbance units.
 std::vector<double> track_csv_row(const TrackingSample& s, ControllerKind controller,
                                   const VehicleParameters& vehicle);
 
+/// The same in the order of track_csv_columns(controller, extras).
+std::vector<double> track_csv_row(const TrackingSample& s, ControllerKind controller,
+                                  const VehicleParameters& vehicle, const TrackCsvExtras& extras);
+
 /// track_<name>.csv text: the output samples of the run (up to where it stopped).
 std::string track_csv(const SimulationResult& result);
 
 /// The same with the estimate columns when `controller` carries an observer (in the vehicle's
-/// disturbance units).
+/// disturbance units) and the plant's columns its result has (track_csv_extras).
 std::string track_csv(const SimulationResult& result, ControllerKind controller,
                       const VehicleParameters& vehicle);
 

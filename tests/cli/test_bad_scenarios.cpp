@@ -353,6 +353,42 @@ std::vector<BadCase> cases() {
   observer("fail_on_collision not a boolean", "  fail_on_collision: maybe",
            "track.fail_on_collision", "true or false");
   observer("hover_before negative", "  hover_before: -1", "track.hover_before", "[0, 3600]");
+  // -- the plant as vehicles are (track.plant: model, actuator, delays, the rigid body's keys),
+  // each on a line of its own after arm_length_error (`extra` lines further down)
+  const auto plant = [&](const std::string& name, const std::string& yaml, const std::string& key,
+                         const std::string& hint, int extra = 0) {
+    v.push_back(replaced(name, "    arm_length_error: 0.4\n",
+                         "    arm_length_error: 0.4\n" + yaml + "\n", key, hint));
+    v.back().line += 1 + extra;
+    v.back().tool = Tool::kTrack;
+  };
+  plant("plant model typo", "    model: rigid", "track.plant.model", "did you mean 'rigid_body'");
+  plant("actuator layout typo", "    actuator: {layout: pluss}", "track.plant.actuator.layout",
+        "did you mean 'plus'");
+  plant("actuator lag negative", "    actuator: {lag_up: -0.01, lag_down: 0.02}",
+        "track.plant.actuator.lag_up", "[0, 10] s");
+  plant("actuator thrust_max below thrust_min", "    actuator: {thrust_min: 2, thrust_max: 1}",
+        "track.plant.actuator.thrust_max", "above thrust_min");
+  plant("actuator lag and lag_up", "    actuator: {lag: 0.02, lag_up: 0.01}",
+        "track.plant.actuator", "not both");
+  plant("actuator one lag in the continuous loop", "    actuator: {lag_up: 0.02}",
+        "track.plant.actuator.lag_down", "sampled loop");
+  plant("actuator torque ratio 0", "    actuator: {torque_ratio: 0}",
+        "track.plant.actuator.torque_ratio", "> 0");
+  plant("measurement delay in the continuous loop", "    measurement_delay: 0.01",
+        "track.plant.measurement_delay", "sampled loop");
+  plant("input delay negative", "    input_delay: -0.01", "track.plant.input_delay", "[0, 10] s");
+  plant("inertia products on the paper plant", "    inertia_products: [0, 0, 0]",
+        "track.plant.inertia_products", "model: rigid_body");
+  plant("initial yaw on the paper plant", "    initial_yaw_deg: 10", "track.plant.initial_yaw_deg",
+        "model: rigid_body");
+  plant("inertia not positive definite",
+        "    model: rigid_body\n    inertia_products: [0.0025, 0, 0]",
+        "track.plant.inertia_products", "positive definite", 1);
+  plant("yaw loop bandwidth negative", "    model: rigid_body\n    yaw_loop: {bandwidth: -1}",
+        "track.plant.yaw_loop.bandwidth", "[0, 10000]", 1);
+  plant("yaw loop typo", "    model: rigid_body\n    yaw_loop: {bandwith: 5}",
+        "track.plant.yaw_loop.bandwith", "did you mean 'bandwidth'", 1);
   v.push_back(replaced("unknown observer controller", "[fb, rff]", "[fb, fb_dobb]",
                        "track.controllers[1]", "did you mean 'fb_dob'"));
   v.back().tool = Tool::kTrack;

@@ -4,7 +4,18 @@
 //
 //  * Plant: true arm length l (1 + arm_length_error) (the controller knows only l), disturbances
 //    d(t) (PlantOptions::disturbance, e.g. a DisturbanceFunction), initial offset added to the
-//    reference's initial state (the exact flatness map of the reference at t0).
+//    reference's initial state (the exact flatness map of the reference at t0). The equations:
+//    the paper's (63)-(67) (the default) or the 6-DOF rigid body with its yaw loop
+//    (PlantOptions::model, model/rigid_body.hpp; the controller sees the paper's 10-state of it);
+//    ideal inputs (the default) or rotors (PlantOptions::actuator, vehicle_plant.hpp): the command
+//    is allocated and clamped, the rotor thrusts follow (A2) as 4 extra ODE states started at the
+//    first command's steady state, and their wrench acts. Effort integrals and the samples' inputs
+//    are the applied ones.
+//  * Delays (sampled mode only): the controller at the tick t_k receives the plant at
+//    t_k - measurement_delay (the initial state before the start) plus the noise drawn for t_k,
+//    and its command acts from t_k + input_delay (the first command acts until then). Capture and
+//    activation times are stop points of the integrator, held exactly (FIFOs of captured states
+//    and pending commands), which restarts at activations as at samples.
 //  * Measurement noise: seeded Gaussian per state group, held over intervals of 1/rate; the
 //    controller sees X + n, the plant evolves cleanly.
 //  * Continuous mode (control_rate = 0, as the paper): the controller runs inside the right-hand
@@ -27,14 +38,27 @@
 //    cause. The right-hand side never returns NaN to CVODE: a guard failing at a trial point is
 //    reported as a recoverable failure, so CVODE retries with a smaller step.
 //
+// The Loop concept (run_closed_loop; StatelessLoop and ObserverLoop below are its two models):
+//   tracker()                 the TrajectoryTracker (reference, controller, vehicle)
+//   ode_states(sampled)       how many states the loop integrates with the plant (continuous)
+//   hold(until, jet)          before `until` the controller gets `jet` instead of the reference
+//   start(ts, measured, z)    at the start, with the first measurement; z its ODE states or null
+//   continuous(t, measured, z, z_dot)   the law inside the right-hand side (z_dot null: output)
+//   sampled(t, measured)      one step of the discrete law at the tick t = t_k
+//   switch_time()             where the loop's ODE changes (or -infinity)
+// `measured` is all a law receives: the paper's 10-state of the plant at t_k - measurement_delay
+// plus the noise. The true rotor thrusts, the pending commands and the rigid body's yaw never
+// reach it: a law that models the actuator or the delays keeps its own model of them (from its
+// own options and the commands it returned).
+//
 // Needs the flatquad::cvode target.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <exception>
 #include <limits>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -50,160 +74,12 @@
 #include "flatquad/simulation/cvode_integrator.hpp"
 #include "flatquad/simulation/loop_integrator.hpp"
 #include "flatquad/simulation/plant_options.hpp"
+#include "flatquad/simulation/simulation_result.hpp"
+#include "flatquad/simulation/vehicle_plant.hpp"
 
 namespace flatquad {
 
-enum class SimulationStatus {
-  kOk = 0,
-  kControllerFailure,   ///< a domain guard of the controller (see control_status)
-  kIntegratorFailure,   ///< CVODE failed (see integrator_status and message)
-  kDisturbanceFailure,  ///< d(t) threw or was non-finite
-  kDiverged,            ///< position error above SimulationOptions::divergence_limit
-};
-
-inline const char* to_string(SimulationStatus s) {
-  switch (s) {
-    case SimulationStatus::kOk:
-      return "ok";
-    case SimulationStatus::kControllerFailure:
-      return "controller domain guard";
-    case SimulationStatus::kIntegratorFailure:
-      return "integrator failure";
-    case SimulationStatus::kDisturbanceFailure:
-      return "disturbance evaluation failed";
-    case SimulationStatus::kDiverged:
-      return "diverged";
-  }
-  return "unknown";
-}
-
-/// One output sample (the columns of track_<name>.csv).
-struct TrackingSample {
-  double t = 0.0;                                                ///< [s]
-  Eigen::Vector3d reference = Eigen::Vector3d::Zero();           ///< F_d(t) [m]
-  Eigen::Vector3d reference_velocity = Eigen::Vector3d::Zero();  ///< F_d'(t) [m/s]
-  State state = State::Zero();                                   ///< true plant state
-  Input input = Input::Zero();  ///< inputs acting at t (continuous: the controller at t)
-  Eigen::Vector3d error = Eigen::Vector3d::Zero();  ///< (x, y, z) - F_d [m]
-  /// fb_dob, ff_dob: the estimate the controller used at t (continuous: at t; sampled: at the
-  /// last sample), (w_x, w_y, w_z) [m/s^2] and (w_theta, w_phi) [rad/s^2]; zero otherwise.
-  Eigen::Matrix<double, 5, 1> estimate = Eigen::Matrix<double, 5, 1>::Zero();
-};
-
-/// Metrics over the output samples.
-struct TrackingMetrics {
-  Eigen::Vector3d rms_error = Eigen::Vector3d::Zero();       ///< per axis [m]
-  Eigen::Vector3d max_abs_error = Eigen::Vector3d::Zero();   ///< per axis [m]
-  double rms_error_3d = 0.0;                                 ///< sqrt(mean |e|^2) [m]
-  double max_error_3d = 0.0;                                 ///< max |e| [m]
-  double rms_velocity_error = 0.0;                           ///< sqrt(mean |v - v_d|^2) [m/s]
-  Input max_abs_input = Input::Zero();                       ///< max |u_i| [N, N m, N m]
-  Eigen::Vector3d control_effort = Eigen::Vector3d::Zero();  ///< integral u_i^2 dt [N^2 s, ...]
-  double control_effort_total = 0.0;                         ///< sum of the three
-};
-
-struct SimulationResult {
-  SimulationStatus status = SimulationStatus::kOk;
-  ControlStatus control_status = ControlStatus::kOk;           ///< cause when a guard stopped it
-  IntegratorStatus integrator_status = IntegratorStatus::kOk;  ///< CVODE's status
-  std::string message;    ///< the cause in words (empty when ok)
-  double end_time = 0.0;  ///< where the simulation ended [s]
-  double failure_time = std::numeric_limits<double>::quiet_NaN();  ///< NaN when ok
-  State failure_state = State::Zero();  ///< last valid plant state at failure_time
-  IntegratorStatistics statistics;
-  long controller_calls = 0;
-  std::vector<TrackingSample> samples;
-  TrackingMetrics metrics;
-  bool ok() const { return status == SimulationStatus::kOk; }
-};
-
-/// Throws Error for options outside their domain.
-inline void validate_simulation_options(const PlantOptions& plant, const SimulationOptions& sim) {
-  require(std::isfinite(plant.arm_length_error) && plant.arm_length_error > -1.0,
-          "plant.arm_length_error: expected a finite value > -1, got " +
-              std::to_string(plant.arm_length_error));
-  require(plant.initial_offset.allFinite(), "plant.initial_offset: expected finite values");
-  const NoiseOptions& n = plant.noise;
-  for (double s : {n.position, n.velocity, n.attitude, n.rates}) {
-    require(std::isfinite(s) && s >= 0.0,
-            "plant.noise: expected finite standard deviations >= 0, got " + std::to_string(s));
-  }
-  require(std::isfinite(n.rate) && n.rate >= 0.0,
-          "plant.noise.rate: expected a rate >= 0 Hz, got " + std::to_string(n.rate));
-  require(std::isfinite(sim.output_rate) && sim.output_rate > 0.0,
-          "integrator.output_rate: expected a rate > 0 Hz, got " + std::to_string(sim.output_rate));
-  require(std::isfinite(sim.control_rate) && sim.control_rate >= 0.0,
-          "integrator.control_rate: expected 0 (continuous) or a rate > 0 Hz, got " +
-              std::to_string(sim.control_rate));
-  require(std::isfinite(sim.duration) && sim.duration >= 0.0,
-          "duration: expected a duration >= 0 s, got " + std::to_string(sim.duration));
-  require(std::isfinite(sim.hover_before) && sim.hover_before >= 0.0,
-          "hover_before: expected a duration >= 0 s, got " + std::to_string(sim.hover_before));
-  require(std::isfinite(sim.divergence_limit) && sim.divergence_limit >= 0.0,
-          "divergence_limit: expected a limit >= 0 m, got " + std::to_string(sim.divergence_limit));
-}
-
 namespace detail {
-
-/// Pre-drawn measurement noise, one State per hold interval.
-class NoiseTable {
- public:
-  NoiseTable(const NoiseOptions& options, double t0, double t_end, double rate)
-      : t0_(t0), rate_(rate) {
-    if (!options.enabled()) return;
-    const double span = std::max(t_end - t0, 0.0) * rate;
-    require(span < 5e7, "plant.noise.rate: too many noise samples (" + std::to_string(span) + ")");
-    const std::size_t count = static_cast<std::size_t>(std::ceil(span)) + 2;
-    std::mt19937_64 rng(options.seed);
-    std::normal_distribution<double> normal(0.0, 1.0);
-    const std::array<double, 10> sd{
-        options.position, options.velocity, options.position, options.velocity, options.position,
-        options.velocity, options.attitude, options.rates,    options.attitude, options.rates};
-    values_.resize(count);
-    for (State& n : values_) {
-      for (int i = 0; i < 10; ++i) n[i] = sd[static_cast<std::size_t>(i)] * normal(rng);
-    }
-  }
-  bool enabled() const { return !values_.empty(); }
-  double rate() const { return rate_; }
-  /// Index of the hold interval that contains t.
-  std::size_t index(double t) const {
-    const double k = std::floor((t - t0_) * rate_ + 1e-9);
-    if (!(k > 0.0)) return 0;
-    return std::min(static_cast<std::size_t>(k), values_.size() - 1);
-  }
-  const State& at(std::size_t k) const { return values_[std::min(k, values_.size() - 1)]; }
-
- private:
-  double t0_;
-  double rate_;
-  std::vector<State> values_;
-};
-
-inline TrackingMetrics compute_metrics(const std::vector<TrackingSample>& samples,
-                                       const Eigen::Vector3d& effort) {
-  TrackingMetrics m;
-  m.control_effort = effort;
-  m.control_effort_total = effort.sum();
-  if (samples.empty()) return m;
-  Eigen::Vector3d sq = Eigen::Vector3d::Zero();
-  double sq3 = 0.0, sqv = 0.0;
-  using namespace state_index;
-  for (const TrackingSample& s : samples) {
-    sq += s.error.cwiseAbs2();
-    sq3 += s.error.squaredNorm();
-    const Eigen::Vector3d v(s.state[kVx], s.state[kVy], s.state[kVz]);
-    sqv += (v - s.reference_velocity).squaredNorm();
-    m.max_abs_error = m.max_abs_error.cwiseMax(s.error.cwiseAbs());
-    m.max_error_3d = std::max(m.max_error_3d, s.error.norm());
-    m.max_abs_input = m.max_abs_input.cwiseMax(s.input.cwiseAbs());
-  }
-  const double n = static_cast<double>(samples.size());
-  m.rms_error = (sq / n).cwiseSqrt();
-  m.rms_error_3d = std::sqrt(sq3 / n);
-  m.rms_velocity_error = std::sqrt(sqv / n);
-  return m;
-}
 
 /// The loop's view of a controller without state: the same step in both modes.
 template <class Reference>
@@ -321,13 +197,14 @@ SimulationResult detail::run_closed_loop(Loop& loop, const PlantOptions& plant,
   validate_simulation_options(plant, sim);
   const auto& tracker = loop.tracker();
   const VehicleParameters& vehicle = tracker.controller().vehicle();
+  validate_plant_options(plant, vehicle);
   const double t0 = tracker.reference().t0();
   const double duration = sim.duration > 0.0 ? sim.duration : tracker.reference().tf() - t0;
   require(std::isfinite(duration) && duration > 0.0,
           "simulation: expected a positive duration, got " + std::to_string(duration));
   const double t_end = t0 + duration;
   const bool sampled = sim.control_rate > 0.0;
-  const double delta_l = plant.arm_length_error * vehicle.arm_length;  // Delta_l of (66)-(67)
+  const detail::VehiclePlant vp(vehicle, plant);
   // With a hover before the mission the run starts at ts < t0 (SimulationOptions::hover_before),
   // the controller holding the reference's initial position until t0.
   const bool hover = sim.hover_before > 0.0;
@@ -353,7 +230,9 @@ SimulationResult detail::run_closed_loop(Loop& loop, const PlantOptions& plant,
   State noise_now = State::Zero();
 
   SimulationResult result;
-  Input held_u = Input::Zero();
+  result.rigid_body = vp.rigid();
+  result.actuator = vp.has_actuator();
+  Wrench held_w = Wrench::Zero();  // sampled mode: the command acting (u1, u2, u3, tau_z)
   ControlStatus rhs_control_status = ControlStatus::kOk;
   bool disturbance_failed = false;
   std::string disturbance_message;
@@ -379,38 +258,40 @@ SimulationResult detail::run_closed_loop(Loop& loop, const PlantOptions& plant,
     return true;
   };
 
-  constexpr int kPlantStates = 13;  // X and the three effort integrals
+  // y = [plant, effort (3), rotors (0 or 4), the loop's states]; the paper's plant with ideal
+  // inputs has 13 before the loop's, as always.
+  const int i_effort = vp.effort_index(), i_rotor = vp.rotor_index(), i_loop = vp.states();
   const int extra = loop.ode_states(sampled);
   auto rhs = [&](double t, const double* y, double* ydot) -> int {
-    const Eigen::Map<const State> X(y);
-    if (!X.allFinite()) return 1;
-    Input u = held_u;
+    if (!vp.finite(y)) return 1;
+    const State X = vp.paper_state(y);
+    Wrench w = held_w;
     if (!sampled) {
       ++result.controller_calls;
-      const ControlOutput o =
-          loop.continuous(t, X + noise_now, y + kPlantStates, ydot + kPlantStates);
+      const ControlOutput o = loop.continuous(t, X + noise_now, y + i_loop, ydot + i_loop);
       if (o.status != ControlStatus::kOk) {
         rhs_control_status = o.status;
         return 1;  // recoverable: CVODE retries with a smaller step
       }
-      u = o.u;
+      w = vp.command(o.u, y);
     }
     Disturbance d;
     if (!disturbance_at(t, d)) {
       disturbance_failed = true;
       return -1;
     }
-    const State Xdot = quadrotor_dynamics(X, u, vehicle, delta_l, d);
-    if (!Xdot.allFinite()) return 1;
-    for (int i = 0; i < 10; ++i) ydot[i] = Xdot[i];
-    for (int i = 0; i < 3; ++i) ydot[10 + i] = u[i] * u[i];
+    const Wrench a = vp.applied(w, y + i_rotor);
+    if (!vp.rate(y, X, a, d, ydot)) return 1;
+    for (int i = 0; i < 3; ++i) ydot[i_effort + i] = a[i] * a[i];
+    if (vp.rotor_states() > 0) vp.rotor_rate(w, y + i_rotor, ydot + i_rotor);
     return 0;
   };
 
   LoopIntegrator integrator(sampled && sim.sampled_integrator == SampledIntegrator::kDormandPrince,
-                            kPlantStates + extra, rhs, sim.integrator);
-  Eigen::VectorXd y = Eigen::VectorXd::Zero(kPlantStates + extra);
-  y.head<10>() = X0;
+                            i_loop + extra, rhs, sim.integrator);
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(i_loop + extra);
+  vp.initial_state(X0, y.data());
+  const detail::VehiclePlant::Vector y_initial = vp.copy(y.data());
 
   auto stop = [&](SimulationStatus status, double t, const State& X, const std::string& why) {
     result.status = status;
@@ -421,15 +302,18 @@ SimulationResult detail::run_closed_loop(Loop& loop, const PlantOptions& plant,
   };
   auto time_text = [](double t) { return std::to_string(t) + " s"; };
 
-  auto record = [&](double t, const State& X, const Input& u,
+  // A sample at t of the ODE state yt under the command w (the applied inputs from the rotors).
+  auto record = [&](double t, const double* yt, const Wrench& w,
                     const Eigen::Matrix<double, 5, 1>& estimate) -> bool {
     const auto Fd = tracker.reference().template jet<1>(t);
     TrackingSample s;
+    const State X = vp.paper_state(yt, &s.psi, &s.psi_dot);
     s.t = t;
     s.reference = Fd.col(0);
     s.reference_velocity = Fd.col(1);
     s.state = X;
-    s.input = u;
+    s.input = vp.applied(w, yt + i_rotor, &s.rotor_thrusts).template head<3>();
+    if (vp.has_actuator()) s.command = w.head<3>();
     s.error = Eigen::Vector3d(X[kX], X[kY], X[kZ]) - s.reference;
     s.estimate = estimate;
     result.samples.push_back(s);
@@ -442,20 +326,24 @@ SimulationResult detail::run_closed_loop(Loop& loop, const PlantOptions& plant,
     return true;
   };
 
-  // The controller at a sample (sampled mode: a step of the discrete loop) or at an output time
-  // (continuous mode: the law at the ODE's state z); u and the estimate it used come back.
+  // The controller at a sample (sampled mode: a step of the discrete loop on the measured plant
+  // state ym, delayed) or at an output time (continuous mode: the law at the ODE's state z); the
+  // command w (with the yaw loop's tau_z at ym) and the estimate it used come back. X is the plant
+  // now (for a failure).
   Eigen::Matrix<double, 5, 1> estimate_now = Eigen::Matrix<double, 5, 1>::Zero();
-  auto control_at = [&](double t, const State& X, const double* z, Input& u) -> bool {
+  auto control_at = [&](double t, const double* ym, const State& X, const double* z,
+                        Wrench& w) -> bool {
     ++result.controller_calls;
+    const State measured = vp.paper_state(ym) + noise_now;
     const ControlOutput o =
-        sampled ? loop.sampled(t, X + noise_now) : loop.continuous(t, X + noise_now, z, nullptr);
+        sampled ? loop.sampled(t, measured) : loop.continuous(t, measured, z, nullptr);
     if (o.status != ControlStatus::kOk) {
       result.control_status = o.status;
       stop(SimulationStatus::kControllerFailure, t, X,
            std::string("controller: ") + to_string(o.status) + " at t = " + time_text(t));
       return false;
     }
-    u = o.u;
+    w = vp.command(o.u, ym);
     estimate_now = o.disturbance_estimate;
     return true;
   };
@@ -465,18 +353,41 @@ SimulationResult detail::run_closed_loop(Loop& loop, const PlantOptions& plant,
   if (expected < 1e7) result.samples.reserve(static_cast<std::size_t>(expected));
 
   if (noise.enabled()) noise_now = noise.at(noise.index(ts));
-  loop.start(ts, X0 + noise_now, extra > 0 ? y.data() + kPlantStates : nullptr);
-  Input u_now;
-  if (!control_at(ts, X0, y.data() + kPlantStates, u_now)) {
+  loop.start(ts, X0 + noise_now, extra > 0 ? y.data() + i_loop : nullptr);
+  Wrench w_now;
+  if (!control_at(ts, y.data(), X0, y.data() + i_loop, w_now)) {
     result.statistics = integrator.statistics();
     result.metrics = detail::compute_metrics(result.samples, Eigen::Vector3d::Zero());
     return result;
   }
-  held_u = u_now;
+  held_w = w_now;
+  // The rotors already spin at the first command (no start transient).
+  if (vp.rotor_states() > 0) {
+    y.segment<4>(i_rotor) = vp.rotor_command(w_now);
+  }
   integrator.reset(ts, y);
   // Without a hover the first sample is the start; with one, the first output time is t0.
-  bool running = hover || record(t0, X0, u_now, estimate_now);
+  bool running = hover || record(t0, y.data(), w_now, estimate_now);
   Eigen::Vector3d effort_at_t0 = Eigen::Vector3d::Zero();  // the hover's share, left out
+
+  // Delays (sampled mode): the measurement of tick k is the plant at its capture time
+  // ts + k / rate - measurement_delay (before ts: the initial state), the command of tick k acts
+  // from ts + k / rate + input_delay. Both are stop points of the integrator.
+  const double measurement_delay = sampled ? plant.measurement_delay : 0.0;
+  const double input_delay = sampled ? plant.input_delay : 0.0;
+  struct Pending {
+    double t;
+    Wrench w;
+  };
+  std::deque<detail::VehiclePlant::Vector> captured;
+  std::deque<Pending> pending;
+  auto capture_time = [&](long k) {
+    return ts + static_cast<double>(k) / sim.control_rate - measurement_delay;
+  };
+  long capture_k = 1;
+  if (measurement_delay > 0.0) {
+    while (capture_time(capture_k) <= ts + tol) ++capture_k;
+  }
 
   long out_i = hover ? 0 : 1, ctrl_k = 1;
   std::size_t noise_k = noise.enabled() ? noise.index(ts) + 1 : 0;
@@ -498,12 +409,14 @@ SimulationResult detail::run_closed_loop(Loop& loop, const PlantOptions& plant,
         (!sampled && noise.enabled()) ? ts + static_cast<double>(noise_k) / noise.rate() : inf;
     const double t_jump = start_ahead ? t0 : (ref_end_ahead ? t_ref_end : inf);
     const double t_phase = switch_ahead ? t_switch : inf;
-    const double te = std::min({t_out, t_ctrl, t_noise, t_jump, t_phase, t_end});
+    const double t_capture = measurement_delay > 0.0 ? capture_time(capture_k) : inf;
+    const double t_act = pending.empty() ? inf : pending.front().t;
+    const double te = std::min({t_out, t_ctrl, t_noise, t_jump, t_phase, t_capture, t_act, t_end});
     rhs_control_status = ControlStatus::kOk;
     const IntegratorStatus status = integrator.advance_to(te);
     if (status != IntegratorStatus::kOk) {
       const auto Y = integrator.state();
-      const State X = Y.head<10>();
+      const State X = vp.paper_state(Y.data());
       result.integrator_status = status;
       if (disturbance_failed) {
         stop(SimulationStatus::kDisturbanceFailure, integrator.time(), X,
@@ -523,7 +436,7 @@ SimulationResult detail::run_closed_loop(Loop& loop, const PlantOptions& plant,
     }
     t = te;
     y = integrator.state();
-    const State X = y.head<10>();
+    const State X = vp.paper_state(y.data());
     const bool is_out = std::abs(te - t_out) <= tol;
     const bool is_ctrl = std::abs(te - t_ctrl) <= tol;
     const bool is_noise = std::abs(te - t_noise) <= tol;
@@ -544,25 +457,60 @@ SimulationResult detail::run_closed_loop(Loop& loop, const PlantOptions& plant,
       noise_now = noise.at(noise_k++);
       reinit = true;
     }
+    // A capture only reads the state (the ODE does not change there: no restart).
+    if (std::abs(te - t_capture) <= tol) {
+      captured.push_back(vp.copy(y.data()));
+      ++capture_k;
+    }
+    bool command_changed = false;
+    if (std::abs(te - t_act) <= tol) {
+      held_w = pending.front().w;
+      pending.pop_front();
+      command_changed = true;
+    }
     if (is_ctrl) {
       if (noise.enabled()) noise_now = noise.at(noise.index(te));
-      if (!control_at(te, X, nullptr, held_u)) break;
+      // The measurement of this tick: the plant now, or at te - measurement_delay.
+      detail::VehiclePlant::Vector ym = vp.copy(y.data());
+      if (measurement_delay > 0.0) {
+        if (capture_time(ctrl_k) <= ts + tol) {
+          ym = y_initial;
+        } else if (!captured.empty()) {
+          ym = captured.front();
+          captured.pop_front();
+        }
+      }
+      Wrench w;
+      if (!control_at(te, ym.data(), X, nullptr, w)) break;
+      if (input_delay > 0.0) {
+        pending.push_back({te + input_delay, w});
+      } else {
+        held_w = w;
+        command_changed = true;
+      }
       ++ctrl_k;
       reinit = true;
     }
-    if (reinit && !is_end) integrator.reset(te, y);
+    if (command_changed) {
+      vp.snap_rotors(vp.rotor_command(held_w), y.data() + i_rotor);
+      reinit = true;
+    }
+    if (reinit && !is_end) {
+      vp.normalize(y.data());
+      integrator.reset(te, y);
+    }
     if (is_out || is_end) {
-      Input u = held_u;
-      if (!sampled && !control_at(te, X, y.data() + kPlantStates, u)) break;
-      if (hover && result.samples.empty()) effort_at_t0 = y.segment<3>(10);
-      if (!record(te, X, u, estimate_now)) break;
+      Wrench w = held_w;
+      if (!sampled && !control_at(te, y.data(), X, y.data() + i_loop, w)) break;
+      if (hover && result.samples.empty()) effort_at_t0 = y.segment<3>(i_effort);
+      if (!record(te, y.data(), w, estimate_now)) break;
       if (is_out) ++out_i;
     }
   }
   if (result.ok()) result.end_time = t;
   result.statistics = integrator.statistics();
   const auto Y = integrator.state();
-  result.metrics = detail::compute_metrics(result.samples, Y.segment<3>(10) - effort_at_t0);
+  result.metrics = detail::compute_metrics(result.samples, Y.segment<3>(i_effort) - effort_at_t0);
   return result;
 }
 
