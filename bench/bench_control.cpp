@@ -29,6 +29,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "flatquad/control/compensated_controller.hpp"
 #include "flatquad/control/flatness_controllers.hpp"
 #include "flatquad/control/observer_tracker.hpp"
 #include "flatquad/control/trajectory_tracker.hpp"
@@ -363,6 +364,44 @@ void BM_ObserverTrackerStep(benchmark::State& state) {
 }
 BENCHMARK(BM_ObserverTrackerStep)
     ->DenseRange(kFirstObserverVariant, kVariants.size() - 1)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+
+/// The actuator-aware laws (CompensatedController) as an autopilot runs them at 500 Hz: the law
+/// modelling 30 ms rotor lag and a 10 ms measurement delay (the observer on the modelled applied
+/// input, the prediction over the delay, the lag's lead with its second law evaluation, the
+/// saturation), on the states of the plain law's own flight as in BM_ObserverTrackerStep.
+/// Arg 0: the variant (every law); the reference jets come from the planned trajectory.
+void BM_CompensatedStep(benchmark::State& state) {
+  const Variant& v = kVariants[static_cast<std::size_t>(state.range(0))];
+  const Scenario& s = simulation_1();
+  ObserverTracker<> flown(s.reference, make_controller(s, kVariants[kFirstObserverVariant]),
+                          DisturbanceObserver(VehicleParameters{}, ObserverOptions{}));
+  SimulationOptions sim;
+  sim.control_rate = 500.0;
+  sim.output_rate = 500.0;
+  const SimulationResult flight = simulate_closed_loop(flown, s.plant, sim);
+  if (!flight.ok()) throw std::runtime_error("bench_control: " + flight.message);
+  std::vector<double> times;
+  std::vector<State> X;
+  for (const TrackingSample& sample : flight.samples) {
+    times.push_back(sample.t);
+    X.push_back(sample.state);
+  }
+  CompensationOptions co;
+  co.actuator_model = true;
+  co.actuator.lag_up = co.actuator.lag_down = 0.03;
+  co.measurement_delay = 0.01;
+  CompensatedController law(make_controller(s, v),
+                            DisturbanceObserver(VehicleParameters{}, ObserverOptions{}), co);
+  const auto jet_at = [&s](double t) { return flat_trajectory_jet(s.reference, t, 6); };
+  measure_steps(state, v, times.size(), [&](std::size_t k) {
+    if (k == 0) law.reset();
+    return law.step(times[k], X[k], jet_at);
+  });
+}
+BENCHMARK(BM_CompensatedStep)
+    ->DenseRange(0, kVariants.size() - 1)
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 

@@ -1,6 +1,7 @@
 // The closed-loop bridge of backends.hpp: one controller tracking a reference on the plant.
 #include "backends.hpp"
 #include "flatquad/control/trajectory_tracker.hpp"
+#include "flatquad/simulation/compensated_loop.hpp"
 #include "flatquad/simulation/disturbance_expression.hpp"
 
 namespace flatquad::cli {
@@ -21,6 +22,12 @@ SimulationResult track_reference(const TrackSpec& track, ControllerKind kind,
     plant.disturbance = {};
   }
   FlatnessController controller(kind, vehicle, track.controller);
+  if (track.compensation.enabled()) {
+    const CompensatedTracker<Reference> tracker(reference, std::move(controller),
+                                                DisturbanceObserver(vehicle, track.observer),
+                                                track.compensation);
+    return simulate_closed_loop(tracker, plant, track.simulation);
+  }
   if (controller.observer()) {
     const ObserverTracker<Reference> tracker(reference, std::move(controller),
                                              DisturbanceObserver(vehicle, track.observer));

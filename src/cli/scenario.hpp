@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "flatquad/control/compensated_controller.hpp"
 #include "flatquad/control/controller_options.hpp"
 #include "flatquad/control/disturbance_observer.hpp"
 #include "flatquad/planning/planner_options.hpp"
@@ -42,6 +43,9 @@ struct TrackSpec {
   ControllerOptions controller;
   /// `track.observer`: the disturbance observer of fb_dob and ff_dob.
   ObserverOptions observer;
+  /// `track.compensation`: what every law knows of the rotors and delays (off by default: the
+  /// plain laws).
+  CompensationOptions compensation;
   /// `track.fail_on_collision`: a flown path that enters a nominal obstacle makes
   /// flatquad-track exit with 1 (it is always reported as the status `collided`).
   bool fail_on_collision = false;

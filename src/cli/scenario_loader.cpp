@@ -844,6 +844,46 @@ void load_plant(const YamlValue& v, double horizon_hint, TrackSpec* t) {
   at.fail(what.substr(colon + 2));
 }
 
+// `track.compensation`: what every law of the run knows of the vehicle (CompensationOptions).
+// `plant` copies the plant's rotors and delays (the law knows the vehicle as it is); a mapping
+// gives them one by one, with the same `actuator` keys as track.plant.actuator. Needs the plant
+// section first (load_track reads it before).
+void load_compensation(const YamlValue& v, TrackSpec* t) {
+  CompensationOptions& c = t->compensation;
+  if (v.is_scalar()) {
+    v.choice({"plant"});
+    c.actuator_model = t->plant.has_actuator;
+    c.actuator = t->plant.actuator;
+    c.measurement_delay = t->plant.measurement_delay;
+    c.input_delay = t->plant.input_delay;
+    c.rigid_body = t->plant.model == PlantModel::kRigidBody;
+    return;
+  }
+  const YamlMap m =
+      v.map({"actuator", "measurement_delay", "input_delay", "lead", "lead_gain", "lead_collective",
+             "lead_step", "prediction_step", "observer_lag", "estimate_derivatives", "rigid_body"});
+  if (auto a = m.find("actuator")) {
+    c.actuator_model = true;
+    if (a->is_scalar()) {
+      a->choice({"plant"});
+      if (!t->plant.has_actuator) a->fail("the plant has no actuator (track.plant.actuator)");
+      c.actuator = t->plant.actuator;
+    } else {
+      c.actuator = load_actuator(*a);
+    }
+  }
+  if (auto d = m.find("measurement_delay")) c.measurement_delay = d->number();
+  if (auto d = m.find("input_delay")) c.input_delay = d->number();
+  if (auto b = m.find("lead")) c.lead = b->boolean();
+  if (auto g = m.find("lead_gain")) c.lead_gain = g->number_in(0.0, 1.0, "a gain in [0, 1]");
+  if (auto b = m.find("lead_collective")) c.lead_collective = b->boolean();
+  if (auto h = m.find("lead_step")) c.lead_step = h->number();
+  if (auto h = m.find("prediction_step")) c.prediction_step = h->number();
+  if (auto l = m.find("observer_lag")) c.observer_lag = l->non_negative();
+  if (auto b = m.find("estimate_derivatives")) c.estimate_derivatives = b->boolean();
+  if (auto b = m.find("rigid_body")) c.rigid_body = b->boolean();
+}
+
 void load_integrator(const YamlValue& v, TrackSpec* t) {
   const YamlMap m = v.map({"rtol", "atol", "output_rate", "control_rate", "max_steps", "max_step",
                            "duration", "method", "sampled_method"});
@@ -934,10 +974,10 @@ ObserverOptions load_observer(const YamlValue& v) {
 
 TrackSpec load_track(const YamlValue& v, const PlanningProblem* plan,
                      const ExpressionConstants& constants, const VehicleParameters& vehicle) {
-  const YamlMap m =
-      v.map({"controllers", "gains", "poles", "robust", "feedforward_reconstruction",
-             "attitude_limit", "attitude_limit_deg", "plant", "integrator", "divergence_limit",
-             "observer", "fail_on_collision", "hover_before", "replan"});
+  const YamlMap m = v.map({"controllers", "gains", "poles", "robust", "feedforward_reconstruction",
+                           "attitude_limit", "attitude_limit_deg", "plant", "integrator",
+                           "divergence_limit", "observer", "fail_on_collision", "hover_before",
+                           "replan", "compensation", "min_thrust_acceleration"});
   TrackSpec t;
   t.disturbance_constants = constants;
   if (auto c = m.find("controllers")) {
@@ -1056,6 +1096,10 @@ TrackSpec load_track(const YamlValue& v, const PlanningProblem* plan,
       r->fail("replanning needs a fixed plan.horizon (the arrival time), got a free one");
     }
   }
+  if (auto a = m.find("min_thrust_acceleration")) {
+    t.controller.min_thrust_acceleration = a->number();
+  }
+  if (auto c = m.find("compensation")) load_compensation(*c, &t);
   m.exclusive("attitude_limit", "attitude_limit_deg");
   if (auto a = m.find("attitude_limit")) {
     t.controller.attitude_limit = a->number();
@@ -1069,10 +1113,19 @@ TrackSpec load_track(const YamlValue& v, const PlanningProblem* plan,
     t.controller.attitude_limit = std::min(deg * kDegree, kPi / 2);
   }
   // The plant's options as the library checks them (delays against the control rate, rotors,
-  // the rigid body's inertia).
+  // the rigid body's inertia), and the law's model of the vehicle.
   try {
     validate_simulation_options(t.plant, t.simulation);
     validate_plant_options(t.plant, vehicle);
+    t.compensation.validate("compensation");
+    require(!t.compensation.enabled() || t.simulation.control_rate > 0.0,
+            "compensation: needs the sampled loop (integrator.control_rate a rate in Hz): the "
+            "law models the rotors and the delays tick by tick");
+    require(std::isfinite(t.controller.min_thrust_acceleration) &&
+                t.controller.min_thrust_acceleration >= 0.0 &&
+                t.controller.min_thrust_acceleration < vehicle.gravity,
+            "min_thrust_acceleration: expected a value in [0, g) m/s^2, got " +
+                std::to_string(t.controller.min_thrust_acceleration));
   } catch (const InputError&) {
     throw;
   } catch (const Error& e) {

@@ -31,7 +31,7 @@ TEST(RigidBody, HoverIsAnEquilibrium) {
   w << v.mass * v.gravity, 0.0, 0.0, 0.0;
   const RigidState ds = model.rate(s, w, Disturbance::Zero());
   EXPECT_LT(ds.norm(), 1e-15) << ds.transpose();
-  EXPECT_EQ(model.yaw_torque(s), 0.0);
+  EXPECT_EQ(model.yaw_torque(s, w.head<3>()), 0.0);
 }
 
 TEST(RigidBody, RhsMatchesFiniteDifferencesOfAClosedFormRotation) {
@@ -119,7 +119,8 @@ double euler_acceleration_residual(double eps, const VehicleParameters& v, doubl
   X[si::kPhiDot] = 1.1 * eps;
   const RigidState s = rigid_from_paper_state(X, 0.0, 0.7 * eps);
   Wrench w;
-  w << 6.0, 0.02, -0.015, model.yaw_torque(s);
+  w << 6.0, 0.02, -0.015, 0.0;
+  w[3] = model.yaw_torque(s, w.head<3>());
   Disturbance d;
   d << 0.3, -0.2, 0.1, 0.01, -0.02;
   const RigidState ds = model.rate(s, w, d);
@@ -192,7 +193,8 @@ TEST(RigidBody, YawLoopIsTheDesignedCriticallyDampedDecay) {
   auto rhs = [&](double, const double* y, double* ydot) {
     const Eigen::Map<const RigidState> s(y);
     Wrench w;
-    w << v.mass * v.gravity, 0.0, 0.0, model.yaw_torque(s);
+    w << v.mass * v.gravity, 0.0, 0.0, 0.0;
+    w[3] = model.yaw_torque(s, w.head<3>());
     Eigen::Map<RigidState> out(ydot);
     out = model.rate(s, w, Disturbance::Zero());
     return 0;
@@ -209,6 +211,37 @@ TEST(RigidBody, YawLoopIsTheDesignedCriticallyDampedDecay) {
     EXPECT_NEAR(psi, psi0 * (1.0 + 8.0 * t) * std::exp(-8.0 * t), 1e-9) << t;
     EXPECT_NEAR(psi_dot, -psi0 * 64.0 * t * std::exp(-8.0 * t), 1e-8) << t;
     EXPECT_LT(X.norm(), 1e-12);
+  }
+}
+
+TEST(RigidBody, YawLoopHoldsItsDesignAtAnyAttitude) {
+  // (Y1) at a large tilt with fast roll and pitch rates, commanded torques and full inertia: the
+  // yaw acceleration along the model's flow (central differences of psi') is the designed one.
+  const VehicleParameters v;
+  RigidBodyOptions o;
+  o.yaw_loop.bandwidth = 10.0;
+  o.inertia_products << 0.0002, -0.0001, 0.00015;
+  const RigidBodyModel model(v, o, 0.4 * v.arm_length);
+  for (const double scale : {0.1, 0.5, 0.9}) {
+    State X = State::Zero();
+    X[si::kTheta] = -0.8 * scale;
+    X[si::kPhi] = 0.7 * scale;
+    X[si::kThetaDot] = -13.0 * scale;
+    X[si::kPhiDot] = 20.0 * scale;
+    const double psi0 = 0.2 * scale, psi_dot0 = -1.5 * scale;
+    const RigidState s = rigid_from_paper_state(X, psi0, psi_dot0);
+    Wrench w;
+    w << 4.0, 0.7 * scale, -1.1 * scale, 0.0;
+    w[3] = model.yaw_torque(s, w.head<3>());
+    const RigidState ds = model.rate(s, w, Disturbance::Zero());
+    const double h = 1e-6;
+    double psi = 0.0, rate_p = 0.0, rate_m = 0.0;
+    (void)paper_state_from_rigid(s, &psi, nullptr);
+    (void)paper_state_from_rigid(s + h * ds, nullptr, &rate_p);
+    (void)paper_state_from_rigid(s - h * ds, nullptr, &rate_m);
+    const double psi_dd = (rate_p - rate_m) / (2.0 * h);
+    EXPECT_NEAR(psi, psi0, 1e-12);
+    EXPECT_NEAR(psi_dd, -20.0 * psi_dot0 - 100.0 * psi0, 1e-4 * (1.0 + std::abs(psi_dd))) << scale;
   }
 }
 

@@ -47,9 +47,11 @@
 #include "flatquad/control/disturbance_observer.hpp"
 #include "flatquad/control/feedback_law.hpp"
 #include "flatquad/control/flatness_controllers.hpp"
+#include "flatquad/control/trajectory_tracker.hpp"
 #include "flatquad/core/error.hpp"
 #include "flatquad/core/state.hpp"
 #include "flatquad/model/actuator.hpp"
+#include "flatquad/model/euler_torque_map.hpp"
 #include "flatquad/model/quadrotor_model.hpp"
 
 namespace flatquad {
@@ -76,10 +78,16 @@ struct CompensationOptions {
   /// observer's loop around the rotors a negative feedback whatever the true lag below it
   /// (docs/controllers.md), at the price of a slower estimate during fast thrust changes.
   double observer_lag = -1.0;
+  /// The vehicle is a rigid body (track.plant.model: rigid_body): the law's commanded Euler
+  /// accelerations become body torques by (E3) of model/euler_torque_map.hpp, and the modelled
+  /// applied torques become Euler accelerations by (E4) for the observer and the prediction.
+  bool rigid_body = false;
   /// Hand the law the estimate's derivatives (w', w''; (D3)-(D6)) or only w itself.
   bool estimate_derivatives = true;
 
-  bool enabled() const { return actuator_model || measurement_delay > 0.0 || input_delay > 0.0; }
+  bool enabled() const {
+    return actuator_model || measurement_delay > 0.0 || input_delay > 0.0 || rigid_body;
+  }
 
   /// Throws Error naming `name` (e.g. "track.compensation") for values outside their domain.
   void validate(const std::string& name) const {
@@ -156,7 +164,7 @@ class CompensatedController {
         push_command(ta, segments_[last_index()].command);  // the rotors hold what they had
       return out;
     }
-    const RotorThrusts f_des = rotors_.thrusts(to_wrench(out.u));
+    const RotorThrusts f_des = rotors_.thrusts(to_wrench(body_inputs(X, out.u)));
     RotorThrusts command = f_des;
     if (!first && options_.actuator_model && options_.actuator.has_lag() && options_.lead) {
       // The derivative along the flow under the thrust the rotors have (not f_des): then
@@ -168,7 +176,7 @@ class CompensatedController {
       rk4(X2, ta, h, w, tm, [&](double) { return acting; });
       const ControlOutput next = evaluate(jet_at(ta + h), X2, shifted(w, ta + h - tm));
       if (next.status == ControlStatus::kOk && next.u.allFinite()) {
-        RotorThrusts rate = (rotors_.thrusts(to_wrench(next.u)) - f_des) / h;
+        RotorThrusts rate = (rotors_.thrusts(to_wrench(body_inputs(X2, next.u))) - f_des) / h;
         if (!options_.lead_collective) {
           rate -= rotors_.inverse().col(0) * rotors_.wrench(rate)[0];
         }
@@ -186,8 +194,8 @@ class CompensatedController {
     } else {
       push_command(ta, command);
     }
-    // Without an actuator model the command is the law's, to the bit.
-    if (options_.actuator_model) out.u = rotors_.wrench(command).head<3>();
+    // Without an actuator model or a rigid body the command is the law's, to the bit.
+    if (options_.actuator_model || options_.rigid_body) out.u = rotors_.wrench(command).head<3>();
     out.disturbance_estimate << w.translational.col(0), w.rotational;
     return out;
   }
@@ -236,6 +244,14 @@ class CompensatedController {
 
   static Wrench to_wrench(const Input& u) noexcept { return Wrench(u[0], u[1], u[2], 0.0); }
 
+  /// The law's inputs as the vehicle's (E3), and back (E4); the identity on the paper's plant.
+  Input body_inputs(const State& X, const Input& u) const noexcept {
+    return options_.rigid_body ? to_body_inputs(law_.vehicle(), X, u) : u;
+  }
+  Input paper_inputs(const State& X, const Input& b) const noexcept {
+    return options_.rigid_body ? to_paper_inputs(law_.vehicle(), X, b) : b;
+  }
+
   ControlOutput evaluate(const ReferenceJet& Fd, const State& X,
                          const DisturbanceEstimate& w) const noexcept {
     if (!law_.observer()) return law_(Fd, X);
@@ -263,7 +279,7 @@ class CompensatedController {
       discretization_ = observer_.discretize(dt);
     }
     if (!discretization_.valid()) return false;
-    const Input u = mean_input(last_tm_, tm);
+    const Input u = paper_inputs(last_measured_, mean_input(last_tm_, tm));
     const ObserverState predicted = observer_.predict(z_, last_measured_, u, discretization_,
                                                       observer_.full_after(last_tm_ - start_tm_));
     z_ = observer_.correct(predicted, measured, discretization_,
@@ -290,8 +306,8 @@ class CompensatedController {
            const InputAt& input_at) const noexcept {
     const VehicleParameters& v = law_.vehicle();
     auto f = [&](const State& x, double s) {
-      return quadrotor_dynamics(x, input_at(s).template head<3>(), v, 0.0,
-                                disturbance_of(shifted(w, s - tw)));
+      const Input u = paper_inputs(x, input_at(s).template head<3>());
+      return quadrotor_dynamics(x, u, v, 0.0, disturbance_of(shifted(w, s - tw)));
     };
     const State k1 = f(X, t);
     const State k2 = f(X + 0.5 * h * k1, t + 0.5 * h);
@@ -405,6 +421,44 @@ class CompensatedController {
   bool started_ = false;
   std::array<Segment, kCompensationHistory> segments_{};
   int head_ = 0, count_ = 0;
+};
+
+/// A CompensatedController bound to a reference trajectory (as ObserverTracker binds an
+/// ObserverController): step(t, measured) reads the reference's jet wherever the law needs it
+/// (at t + input_delay, and h later for the lead).
+template <class Reference = FlatTrajectory>
+class CompensatedTracker {
+ public:
+  CompensatedTracker(Reference reference, FlatnessController law, DisturbanceObserver observer,
+                     const CompensationOptions& options)
+      : tracker_(std::move(reference), law),
+        controller_(std::move(law), std::move(observer), options) {}
+
+  const Reference& reference() const { return tracker_.reference(); }
+  const TrajectoryTracker<Reference>& tracker() const { return tracker_; }
+  const CompensatedController& controller() const { return controller_; }
+  void reset() noexcept { controller_.reset(); }
+
+  /// One control tick at t [s] with the (delayed) measurement. Allocates nothing.
+  ControlOutput step(double t, const State& measured) noexcept {
+    return controller_.step(t, measured, [this](double s) { return jet(s); });
+  }
+
+  /// The same with a held jet before `until` (a hover before the mission).
+  ControlOutput step(double t, const State& measured, double until,
+                     const ReferenceJet& held) noexcept {
+    return controller_.step(t, measured, [&](double s) { return s < until ? held : jet(s); });
+  }
+
+ private:
+  ReferenceJet jet(double s) const noexcept {
+    // The lead reads derivatives up to the law's order at two times; 6 keeps the robust vector
+    // form's.
+    return tracker_.reference_jet(s);
+  }
+
+  TrajectoryTracker<Reference> tracker_;
+  CompensatedController controller_;
 };
 
 }  // namespace flatquad

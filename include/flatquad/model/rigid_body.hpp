@@ -33,9 +33,16 @@
 // Euler accelerations equal (63)-(67) to second order (tests/simulation/test_rigid_body.cpp).
 //
 // The yaw loop: the paper's laws have no yaw input; the vehicle holds psi with a critically
-// damped PD on psi and psi' (YawLoopOptions): tau_z = Iz (-2 w psi' - w^2 psi), Iz = J(2, 2).
-// At level attitude with diagonal J this is exactly psi'' = -2 w psi' - w^2 psi, so a yaw kick
-// psi0 decays as psi0 (1 + w t) exp(-w t).
+// damped loop on psi and psi' (YawLoopOptions) that feedback-linearizes the yaw: with the
+// commanded roll and pitch torques and the current rates, tau_z is the torque that makes (Y1)
+//
+//   psi'' = -2 w psi' - w^2 psi
+//
+// exactly at any attitude: psi' = (sin(phi) q + cos(phi) r) / cos(theta), so psi'' = (sin(phi)
+// (q' - (E' eta')_q) + cos(phi) (r' - (E' eta')_r)) / cos(theta) with omega' = J^-1 (tau - omega x
+// J omega) affine in tau_z (E the map omega = E (phi', theta', psi'), E' its rate). At level
+// attitude with diagonal J and no rates it is the PD tau_z = Iz (-2 w psi' - w^2 psi); a yaw kick
+// psi0 decays as psi0 (1 + w t) exp(-w t) whatever the roll and pitch do.
 #pragma once
 
 #include <algorithm>
@@ -237,11 +244,30 @@ class RigidBodyModel {
     return ds;
   }
 
-  /// The yaw loop's tau_z at the rigid state s.
-  double yaw_torque(const RigidState& s) const noexcept {
-    double psi = 0.0, psi_dot = 0.0;
-    (void)paper_state_from_rigid(s, &psi, &psi_dot);
-    return yaw_hold_torque(options_.yaw_loop, J_(2, 2), psi, psi_dot);
+  /// The yaw loop's tau_z (Y1) at the rigid state s with the commanded inputs (u1, u2, u3) (their
+  /// roll and pitch torques, with the true arm length, as they will act).
+  double yaw_torque(const RigidState& s, const Eigen::Vector3d& u) const noexcept {
+    using namespace rigid_index;
+    const double w = options_.yaw_loop.bandwidth;
+    if (!(w > 0.0)) return 0.0;
+    const Eigen::Vector3d e = euler_from_rotation(rigid_attitude(s).toRotationMatrix());
+    const double th = e[1], ph = e[2];
+    const Eigen::Vector3d omega = s.segment<3>(kRates);
+    const Eigen::Vector3d rates = euler_rates_from_body_rates(th, ph, omega);  // psi', th', ph'
+    const double psi = e[0], psi_d = rates[0], th_d = rates[1], ph_d = rates[2];
+    const double sph = std::sin(ph), cph = std::cos(ph), sth = std::sin(th), cth = std::cos(th);
+    if (!(std::abs(cth) > 1e-6)) return 0.0;
+    // (E' eta')_q and _r of omega' = E eta'' + E' eta'.
+    const double eq = -sph * ph_d * th_d + (cph * cth * ph_d - sph * sth * th_d) * psi_d;
+    const double er = -cph * ph_d * th_d + (-sph * cth * ph_d - cph * sth * th_d) * psi_d;
+    const double l_true = vehicle_.arm_length + delta_l_;
+    const Eigen::Vector3d tau_xy(l_true * u[2], l_true * u[1], 0.0);
+    const Eigen::Vector3d base = J_inverse_ * (tau_xy - omega.cross(J_ * omega));
+    const Eigen::Vector3d per_tau_z = J_inverse_.col(2);
+    const double a = (sph * (base[1] - eq) + cph * (base[2] - er)) / cth;
+    const double b = (sph * per_tau_z[1] + cph * per_tau_z[2]) / cth;
+    const double psi_dd = -2.0 * w * psi_d - w * w * psi;
+    return std::abs(b) > 0.0 ? (psi_dd - a) / b : 0.0;
   }
 
  private:

@@ -98,7 +98,7 @@ class VehiclePlant {
   Wrench command(const Input& u, const double* y) const {
     Wrench w;
     w.head<3>() = u;
-    w[3] = rigid_ ? rigid_model_->yaw_torque(Eigen::Map<const RigidState>(y)) : 0.0;
+    w[3] = rigid_ ? rigid_model_->yaw_torque(Eigen::Map<const RigidState>(y), u) : 0.0;
     return w;
   }
   /// The rotor commands of a command: allocated, each clamped to its limits.
