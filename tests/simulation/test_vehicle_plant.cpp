@@ -198,22 +198,28 @@ TEST(VehiclePlant, MeasurementDelayGivesThePlantStateAtTheCaptureTime) {
     ASSERT_TRUE(truth.ok()) << truth.message;
     const double delay = 0.0125;
     plant.measurement_delay = delay;
-    ScriptedLoop delayed(tracker, pulse);
-    const SimulationResult r = run(delayed, plant, sampled_options(100.0, 100.0, 0.5));
-    ASSERT_TRUE(r.ok()) << r.message;
-    ASSERT_GE(delayed.seen.size(), 50u);  // the ticks 0, 10, ..., 490 ms (and 500 at the end)
-    for (const auto& [t, measured] : delayed.seen) {
-      const double tc = t - delay;
-      State expected = truth.samples.front().state;  // before the start: the initial state
-      if (tc > 0.0) {
-        const auto i = static_cast<std::size_t>(std::lround(tc * 2000.0));
-        ASSERT_NEAR(truth.samples[i].t, tc, 1e-12);
-        expected = truth.samples[i].state;
+    for (SampledIntegrator method :
+         {SampledIntegrator::kDormandPrince, SampledIntegrator::kCvode}) {
+      ScriptedLoop delayed(tracker, pulse);
+      SimulationOptions sim = sampled_options(100.0, 100.0, 0.5);
+      sim.sampled_integrator = method;
+      const SimulationResult r = run(delayed, plant, sim);
+      ASSERT_TRUE(r.ok()) << r.message;
+      ASSERT_GE(delayed.seen.size(), 50u);  // the ticks 0, 10, ..., 490 ms (and 500 at the end)
+      const double tol = method == SampledIntegrator::kCvode ? 1e-7 : 1e-8;
+      for (const auto& [t, measured] : delayed.seen) {
+        const double tc = t - delay;
+        State expected = truth.samples.front().state;  // before the start: the initial state
+        if (tc > 0.0) {
+          const auto i = static_cast<std::size_t>(std::lround(tc * 2000.0));
+          ASSERT_NEAR(truth.samples[i].t, tc, 1e-12);
+          expected = truth.samples[i].state;
+        }
+        EXPECT_LT((measured - expected).norm(), tol) << to_string(model) << " t = " << t;
       }
-      EXPECT_LT((measured - expected).norm(), 1e-8) << to_string(model) << " t = " << t;
+      // the flight itself is the same with and without the delay
+      EXPECT_LT((r.samples.back().state - truth.samples.back().state).norm(), tol);
     }
-    // the flight itself is the same with and without the delay
-    EXPECT_LT((r.samples.back().state - truth.samples.back().state).norm(), 1e-8);
     // and the state moved enough for the comparison to mean something
     EXPECT_GT((truth.samples.back().state - truth.samples.front().state).norm(), 0.05);
   }
