@@ -183,6 +183,29 @@ TEST(RigidBody, EulerConversionsInvertEachOther) {
             1e-15);
 }
 
+TEST(RigidBody, EulerRatesAreTheDerivativesOfTheAnglesAlongTheFlow) {
+  // q' = 1/2 q (x) (0, omega): over +-h the attitude is q (x) exp(+-omega h / 2); the angles'
+  // central differences must be the Euler rates of omega (and psi' too).
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int k = 0; k < 100; ++k) {
+    const double psi = 3.0 * u(rng), theta = 1.2 * u(rng), phi = 3.0 * u(rng);
+    const Eigen::Vector3d omega(4.0 * u(rng), 4.0 * u(rng), 4.0 * u(rng));
+    const Eigen::Quaterniond q(rotation_from_euler(psi, theta, phi));
+    const double h = 1e-6;
+    auto angles = [&](double dt) {
+      const Eigen::Quaterniond step(Eigen::AngleAxisd(omega.norm() * dt, omega.normalized()));
+      return euler_from_rotation((q * step).toRotationMatrix());
+    };
+    Eigen::Vector3d fd = (angles(h) - angles(-h)) / (2.0 * h);
+    fd[0] = std::remainder(fd[0] * 2.0 * h, 2.0 * 3.14159265358979323846) / (2.0 * h);
+    fd[2] = std::remainder(fd[2] * 2.0 * h, 2.0 * 3.14159265358979323846) / (2.0 * h);
+    const Eigen::Vector3d rates = euler_rates_from_body_rates(theta, phi, omega);
+    EXPECT_LT((fd - rates).norm(), 1e-6 * (1.0 + rates.norm()))
+        << k << ": " << fd.transpose() << " vs " << rates.transpose();
+  }
+}
+
 TEST(RigidBody, YawLoopIsTheDesignedCriticallyDampedDecay) {
   // Level attitude, diagonal J, a yaw kick: psi(t) = psi0 (1 + w t) exp(-w t) exactly.
   const VehicleParameters v;
