@@ -10,6 +10,13 @@
 #include <memory>
 #include <string>
 
+// pybind11 2.12 is the first that reads the dtypes of NumPy 2 (and still NumPy 1's): 2.10 reads
+// a float64's item size as 0 there, and every array made by array_t(n) as its first element
+// (docs/python.md). python/CMakeLists.txt requires the version; this is for any other build.
+#if PYBIND11_VERSION_HEX < 0x020C0000
+#error "the flatquad Python package needs pybind11 >= 2.12 (NumPy 2 support)"
+#endif
+
 #include "flatquad/planning/plan_result.hpp"
 #include "input_error.hpp"
 #include "scenario.hpp"
@@ -37,6 +44,12 @@ std::string key_of(const cli::InputError& e);
 
 /// Raises flatquad.ScenarioError for `e` (sets the Python error and throws error_already_set).
 [[noreturn]] void raise_scenario_error(const cli::InputError& e);
+
+/// Checks at import (arrays.cpp; array arguments go through arrays.hpp) that NumPy's arrays are
+/// what this build of pybind11 reads (an array written through the C++ side reads back the same
+/// from Python): raises ImportError otherwise, so that a module built against a pybind11 without
+/// support for the running NumPy fails loudly instead of returning wrong numbers.
+void check_numpy_abi();
 
 /// YAML text of a Python mapping (dict, list, str, bool, int, float, None and NumPy scalars and
 /// arrays), for the scenario loader. Throws InputError (file `file`) naming the key path of a

@@ -7,6 +7,7 @@
 
 #include <optional>
 
+#include "arrays.hpp"
 #include "bindings.hpp"
 #include "flatquad/control/flatness_controllers.hpp"
 #include "flatquad/control/observer_controller.hpp"
@@ -14,8 +15,6 @@
 namespace flatquad::python {
 
 namespace {
-
-using Vector = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
 constexpr const char* kControllerFile = "<Controller>";
 
@@ -26,21 +25,23 @@ class ControllerHandle {
     if (controller_->observer()) {
       observer_.emplace(*controller_, DisturbanceObserver(s.problem.vehicle, s.track.observer));
     }
+    const int needed = controller_->reference_order() + 1;
+    jet_expected_ = "an array (3, k) with " + std::to_string(needed) +
+                    " <= k <= 7 (row: x, y, z; column: derivative 0, 1, ...; this controller "
+                    "reads derivatives up to " +
+                    std::to_string(needed - 1) + ")";
   }
 
   const FlatnessController& controller() const { return *controller_; }
   bool has_observer() const { return observer_.has_value(); }
 
-  void reset(double t, const Vector& measurement, const py::object& estimate) {
-    const State X = state_of(measurement);
+  void reset(double t, py::handle measurement, const py::object& estimate) {
+    const State X = state_of(measurement, "Controller.reset: measurement");
     DisturbanceEstimate w;
     if (!estimate.is_none()) {
-      const Vector e = Vector::ensure(estimate);
-      if (!e || e.size() != 5) {
-        throw Error(
-            "reset: expected the estimate (w_x, w_y, w_z [m/s^2], w_theta, w_phi "
-            "[rad/s^2]), 5 numbers");
-      }
+      static const std::string expected =
+          "the disturbance estimate (w_x, w_y, w_z [m/s^2], w_theta, w_phi [rad/s^2]), 5 numbers";
+      const DoubleArray e = real_vector(estimate, 5, "Controller.reset: estimate", expected);
       w.translational.col(0) << e.data()[0], e.data()[1], e.data()[2];
       w.rotational << e.data()[3], e.data()[4];
     }
@@ -48,8 +49,8 @@ class ControllerHandle {
     last_ = ControlOutput{};
   }
 
-  py::array_t<double> step(double t, const Vector& measurement, const Vector& reference_jet) {
-    const State X = state_of(measurement);
+  py::array_t<double> step(double t, py::handle measurement, py::handle reference_jet) {
+    const State X = state_of(measurement, "Controller.step: measurement");
     const ReferenceJet Fd = jet_of(reference_jet);
     last_ = observer_ ? observer_->step(t, X, Fd) : (*controller_)(Fd, X);
     py::array_t<double> u(3);
@@ -58,8 +59,9 @@ class ControllerHandle {
     return u;
   }
 
-  void set_applied_input(const Vector& u) {
-    if (u.size() != 3) throw Error("set_applied_input: expected (u1, u2, u3), 3 numbers");
+  void set_applied_input(py::handle input) {
+    static const std::string expected = "the inputs (u1 [N], u2, u3 [N m]), 3 numbers";
+    const DoubleArray u = real_vector(input, 3, "Controller.set_applied_input: u", expected);
     if (observer_) observer_->set_applied_input(Input(u.data()[0], u.data()[1], u.data()[2]));
   }
 
@@ -74,23 +76,19 @@ class ControllerHandle {
   }
 
  private:
-  static State state_of(const Vector& measurement) {
-    if (measurement.size() != 10) {
-      throw Error(
-          "measurement: expected the state (x, vx, y, vy, z, vz, theta, theta_dot, "
-          "phi, phi_dot), 10 numbers, got " +
-          std::to_string(measurement.size()));
-    }
-    return Eigen::Map<const State>(measurement.data());
+  static State state_of(py::handle measurement, const char* what) {
+    static const std::string expected =
+        "the state (x, vx, y, vy, z, vz, theta, theta_dot, phi, phi_dot), 10 numbers";
+    const DoubleArray X = real_vector(measurement, 10, what, expected);
+    return Eigen::Map<const State>(X.data());
   }
 
-  ReferenceJet jet_of(const Vector& jet) const {
+  ReferenceJet jet_of(py::handle value) const {
     const int needed = controller_->reference_order() + 1;
+    const char* what = "Controller.step: reference_jet";
+    const DoubleArray jet = real_array(value, what, jet_expected_);
     if (jet.ndim() != 2 || jet.shape(0) != 3 || jet.shape(1) < needed || jet.shape(1) > 7) {
-      throw Error("reference_jet: expected an array (3, k) with " + std::to_string(needed) +
-                  " <= k <= 7 (row: x, y, z; column: derivative 0, 1, ...; this controller "
-                  "reads derivatives up to " +
-                  std::to_string(needed - 1) + ")");
+      wrong_shape(value, jet, what, jet_expected_);
     }
     ReferenceJet Fd = ReferenceJet::Zero();
     const auto r = jet.unchecked<2>();
@@ -103,6 +101,7 @@ class ControllerHandle {
   std::optional<FlatnessController> controller_;
   std::optional<ObserverController> observer_;
   ControlOutput last_;
+  std::string jet_expected_;  // what reference_jet must be, for the message
 };
 
 py::array_t<double> array_of(const double* data, py::ssize_t n) {

@@ -7,6 +7,7 @@ PYBIND11_MODULE(_flatquad, m) {
       "Flatness-based quadrotor trajectory planning and robust tracking control (the C++ "
       "library flatquad, with the command-line tools' scenario loader). See docs/python.md.";
   namespace python = flatquad::python;
+  python::check_numpy_abi();
   python::bind_errors(m);
   python::bind_scenario(m);
   python::bind_plan(m);

@@ -7,6 +7,7 @@
 #include <array>
 #include <vector>
 
+#include "arrays.hpp"
 #include "atomic_file.hpp"
 #include "backends.hpp"
 #include "bindings.hpp"
@@ -65,6 +66,14 @@ py::dict report_dict(const VerificationReport& r) {
   return d;
 }
 
+/// t of jet() and sample(): a time (an array of dimension 0) or a 1-D array of times.
+DoubleArray times_of(py::handle t, const char* what) {
+  static const std::string expected = "a time or a 1-D array of times [s]";
+  DoubleArray times = real_array(t, what, expected);
+  if (times.ndim() > 1) wrong_shape(t, times, what, expected);
+  return times;
+}
+
 /// Column-major 3 x (order + 1) jet of the trajectory at t (orders above 4 need a B-spline).
 void jet_at(const PlannedTrajectory& trajectory, double t, int order, double* out) {
   if (trajectory.is_bspline()) {
@@ -87,11 +96,8 @@ py::array jet_array(const PlannedTrajectory& trajectory, py::handle t, int order
   }
   const py::ssize_t cols = order + 1;
   std::array<double, 21> buffer{};
-  const bool scalar = !py::hasattr(t, "__len__") && !py::isinstance<py::array>(t);
-  const py::array_t<double, py::array::c_style | py::array::forcecast> times =
-      py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(t);
-  if (!times) throw Error("jet: expected a time or an array of times [s]");
-  if (scalar || times.ndim() == 0) {
+  const DoubleArray times = times_of(t, "jet: t");
+  if (times.ndim() == 0) {
     py::array_t<double> out({py::ssize_t{3}, cols});
     jet_at(trajectory, *times.data(), order, buffer.data());
     auto o = out.mutable_unchecked<2>();
@@ -125,8 +131,7 @@ py::dict sample(const PlanHandle& p, py::object t, double rate) {
     const double t0 = p.scenario->scenario.problem.t0;
     times = cli::sample_times(t0, t0 + p.result.horizon, rate);
   } else {
-    const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(t);
-    if (!a) throw Error("sample: expected an array of times [s]");
+    const DoubleArray a = times_of(t, "sample: t");
     times.assign(a.data(), a.data() + a.size());
   }
   const FlatnessMap map(p.scenario->scenario.problem.vehicle);

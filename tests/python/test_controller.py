@@ -45,9 +45,10 @@ def random_steps(rng, n):
 
 
 def command_lines(t0, X0, t, X, F):
-    rows = [f"reset {t0!r} " + " ".join(repr(float(v)) for v in X0)]
+    # float(): under NumPy 2 the repr of a NumPy scalar is "np.float64(...)"
+    rows = [f"reset {float(t0)!r} " + " ".join(repr(float(v)) for v in X0)]
     for i in range(len(t)):
-        rows.append(f"step {t[i]!r} " + " ".join(repr(float(v)) for v in X[i]) + " " +
+        rows.append(f"step {float(t[i])!r} " + " ".join(repr(float(v)) for v in X[i]) + " " +
                     " ".join(repr(float(v)) for v in F[i].reshape(-1)))
     return "\n".join(rows) + "\n"
 
