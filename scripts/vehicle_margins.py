@@ -13,9 +13,12 @@ error at the scenario's own lag and delay (and at least --floor metres): bounded
       --json out/margins/sim1-rigid.json
   scripts/vehicle_margins.py scenarios/paper-sim1.yaml --plant rigid_body --rate 500 ...
 
---plant rigid_body and --rate turn a scenario written for the paper's plant into the same flight
+--reversible-rotors measures the lag alone (rotors that push both ways; by default an added
+actuator has the scenario's limits, thrust >= 0 unless it says otherwise). --plant rigid_body and
+--rate turn a scenario written for the paper's plant into the same flight
 on the rigid body at that control rate (the laws unchanged: "unmodelled"). --uncompensated drops
-track.compensation (the laws configured for nothing). The reference is planned once
+track.compensation (the laws configured for nothing); --ideal-base starts from a plant without
+lag and delay (the margins of a law that models neither: "unmodelled"). The reference is planned once
 (flatquad-plan --summary) and reloaded by every run. Each bisection starts from [0, --max-lag] or
 [0, --max-delay] and stops at --resolution. Needs PyYAML (Debian: python3-yaml).
 """
@@ -54,11 +57,16 @@ def run_track(build, scenario_tree, plan_summary, law, workdir, tag):
             "rms": m.get("rms_error_3d", math.inf), "why": c.get("message", "")}
 
 
+REVERSIBLE = False  # --reversible-rotors: rotors that push both ways (the lag alone)
+
+
 def with_plant(tree, lag=None, delay=None):
     t = copy.deepcopy(tree)
     plant = t["track"].setdefault("plant", {})
     if lag is not None:
         act = dict(plant.get("actuator", {}) or {})
+        if REVERSIBLE:
+            act["thrust_min"] = -1000.0
         for k in ("lag_up", "lag_down"):
             act.pop(k, None)
         act["lag"] = float(lag)
@@ -116,6 +124,16 @@ def prepare(args, path):
     track = tree["track"]
     if args.uncompensated:
         track.pop("compensation", None)
+    if args.ideal_base:
+        plant = track.setdefault("plant", {})
+        plant["measurement_delay"] = 0.0
+        plant["input_delay"] = 0.0
+        if "actuator" in plant:
+            act = dict(plant["actuator"] or {})
+            for k in ("lag_up", "lag_down"):
+                act.pop(k, None)
+            act["lag"] = 0.0
+            plant["actuator"] = act
     if args.plant:
         track.setdefault("plant", {})["model"] = args.plant
     if args.rate:
@@ -133,14 +151,22 @@ def main():
     ap.add_argument("--plant", choices=["paper", "rigid_body"])
     ap.add_argument("--rate", type=float, help="control rate [Hz] (a sampled loop)")
     ap.add_argument("--uncompensated", action="store_true")
+    ap.add_argument("--ideal-base", action="store_true",
+                    help="the base run without lag and delay (each bisection varies one of them "
+                         "from zero, the other at zero)")
     ap.add_argument("--max-lag", type=float, default=0.2)
     ap.add_argument("--max-delay", type=float, default=0.1)
     ap.add_argument("--resolution", type=float, default=0.001)
     ap.add_argument("--bound", type=float, default=3.0)
     ap.add_argument("--floor", type=float, default=0.3)
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
+    ap.add_argument("--reversible-rotors", action="store_true",
+                    help="rotors that push both ways (thrust_min -1000 N): the lag without the "
+                         "floor of rotors that cannot pull")
     ap.add_argument("--json")
     args = ap.parse_args()
+    global REVERSIBLE
+    REVERSIBLE = args.reversible_rotors
     tree = prepare(args, args.scenario)
     laws = tree["track"].get("controllers", ["fb", "ff", "rfb", "rff"])
     with tempfile.TemporaryDirectory(prefix="flatquad-margins-") as work:
@@ -153,7 +179,8 @@ def main():
             rows = list(pool.map(lambda law: margins_for_law(
                 args, tree, plan_summary, law, tempfile.mkdtemp(dir=work)), laws))
     result = {"scenario": args.scenario, "plant": args.plant, "rate": args.rate,
-              "uncompensated": args.uncompensated, "bound": args.bound, "floor": args.floor,
+              "reversible_rotors": args.reversible_rotors,
+              "uncompensated": args.uncompensated, "ideal_base": args.ideal_base, "bound": args.bound, "floor": args.floor,
               "resolution": args.resolution, "rows": rows}
     print("| law | nominal rms 3-D [m] | nominal max 3-D [m] | largest lag survived [ms] |"
           " largest delay survived [ms] |")

@@ -9,6 +9,7 @@
 
 #include "arrays.hpp"
 #include "bindings.hpp"
+#include "flatquad/control/compensated_controller.hpp"
 #include "flatquad/control/flatness_controllers.hpp"
 #include "flatquad/control/observer_controller.hpp"
 
@@ -22,7 +23,10 @@ class ControllerHandle {
  public:
   ControllerHandle(ControllerKind kind, const cli::Scenario& s)
       : controller_(FlatnessController(kind, s.problem.vehicle, s.track.controller)) {
-    if (controller_->observer()) {
+    if (s.track.compensation.enabled()) {
+      compensated_.emplace(*controller_, DisturbanceObserver(s.problem.vehicle, s.track.observer),
+                           s.track.compensation);
+    } else if (controller_->observer()) {
       observer_.emplace(*controller_, DisturbanceObserver(s.problem.vehicle, s.track.observer));
     }
     const int needed = controller_->reference_order() + 1;
@@ -33,7 +37,8 @@ class ControllerHandle {
   }
 
   const FlatnessController& controller() const { return *controller_; }
-  bool has_observer() const { return observer_.has_value(); }
+  bool has_observer() const { return controller_->observer(); }
+  bool compensated() const { return compensated_.has_value(); }
 
   void reset(double t, py::handle measurement, const py::object& estimate) {
     const State X = state_of(measurement, "Controller.reset: measurement");
@@ -45,6 +50,14 @@ class ControllerHandle {
       w.translational.col(0) << e.data()[0], e.data()[1], e.data()[2];
       w.rotational << e.data()[3], e.data()[4];
     }
+    if (compensated_) {
+      if (!estimate.is_none()) {
+        throw Error(
+            "Controller.reset: estimate: a law with track.compensation starts its observer from "
+            "zero (no warm start)");
+      }
+      compensated_->reset();
+    }
     if (observer_) observer_->reset(t, X, w);
     last_ = ControlOutput{};
   }
@@ -52,7 +65,11 @@ class ControllerHandle {
   py::array_t<double> step(double t, py::handle measurement, py::handle reference_jet) {
     const State X = state_of(measurement, "Controller.step: measurement");
     const ReferenceJet Fd = jet_of(reference_jet);
-    last_ = observer_ ? observer_->step(t, X, Fd) : (*controller_)(Fd, X);
+    if (compensated_) {
+      last_ = compensated_->step(t, X, Fd);
+    } else {
+      last_ = observer_ ? observer_->step(t, X, Fd) : (*controller_)(Fd, X);
+    }
     py::array_t<double> u(3);
     double* p = u.mutable_data();
     for (int i = 0; i < 3; ++i) p[i] = last_.u[i];
@@ -62,14 +79,19 @@ class ControllerHandle {
   void set_applied_input(py::handle input) {
     static const std::string expected = "the inputs (u1 [N], u2, u3 [N m]), 3 numbers";
     const DoubleArray u = real_vector(input, 3, "Controller.set_applied_input: u", expected);
+    if (compensated_) {
+      throw Error(
+          "Controller.set_applied_input: a law with track.compensation models what its rotors "
+          "apply; it takes nothing more");
+    }
     if (observer_) observer_->set_applied_input(Input(u.data()[0], u.data()[1], u.data()[2]));
   }
 
   const ControlOutput& last() const { return last_; }
   py::object estimate() const {
-    if (!observer_) return py::none();
-    const Eigen::Matrix<double, 5, 1> d =
-        observer_->estimate().in_disturbance_units(controller_->vehicle());
+    if (!controller_->observer()) return py::none();
+    const DisturbanceEstimate w = compensated_ ? compensated_->estimate() : observer_->estimate();
+    const Eigen::Matrix<double, 5, 1> d = w.in_disturbance_units(controller_->vehicle());
     py::array_t<double> out(5);
     for (int i = 0; i < 5; ++i) out.mutable_data()[i] = d[i];
     return std::move(out);
@@ -100,6 +122,7 @@ class ControllerHandle {
 
   std::optional<FlatnessController> controller_;
   std::optional<ObserverController> observer_;
+  std::optional<CompensatedController> compensated_;  // track.compensation: the law's own vehicle
   ControlOutput last_;
   std::string jet_expected_;  // what reference_jet must be, for the message
 };
@@ -133,6 +156,13 @@ ControllerHandle make_controller(const std::string& kind, const py::object& vehi
   if (!robust.is_none()) track["robust"] = robust;
   if (!observer.is_none()) track["observer"] = observer;
   for (const auto& item : options) track[item.first] = item.second;
+  // A stepped Controller is sampled by its caller: the loader's "compensation needs the sampled
+  // loop" holds by construction, so a rate is given for the check (the Controller never uses it).
+  if (options.contains("compensation") && !options.contains("integrator")) {
+    py::dict integrator;
+    integrator["control_rate"] = 1000.0;
+    track["integrator"] = integrator;
+  }
   root["track"] = track;
   cli::LoadOptions o;
   o.require_plan = false;
@@ -159,7 +189,14 @@ attitude_limit, attitude_limit_deg) take the same values as in YAML (docs/scenar
 
 fb_dob and ff_dob are stateful: their disturbance observer is propagated between steps under
 the last input (zero-order hold) and corrected with each measurement; the first step (or
-reset) starts it. The other kinds are static: reset does nothing for them.)doc")
+reset) starts it. The other kinds are static: reset does nothing for them.
+
+compensation={...} (or 'plant' with Controller.from_scenario) gives the law a model of the
+vehicle: rotor lag and limits, a measurement delay, the rigid body (docs/controllers.md, "Laws
+that know the vehicle"; the keys of track.compensation). The law then keeps its own model of
+the rotors and of the commands it sent: step(t, measurement, jet) takes the measurement as it
+arrives (measurement_delay old) and the reference jet at t, and returns the command to send;
+nothing more is needed (set_applied_input refuses).)doc")
       .def(py::init(&make_controller), py::arg("kind"), py::arg("vehicle") = py::none(),
            py::arg("gains") = py::none(), py::arg("robust") = py::none(),
            py::arg("observer") = py::none())
@@ -192,6 +229,8 @@ reset) starts it. The other kinds are static: reset does nothing for them.)doc")
           "The highest reference derivative step() reads (4, or 6 for the vector robust form).")
       .def_property_readonly("has_observer", &ControllerHandle::has_observer,
                              "fb_dob, ff_dob: a disturbance observer.")
+      .def_property_readonly("compensated", &ControllerHandle::compensated,
+                             "The law models the vehicle (track.compensation).")
       .def("reset", &ControllerHandle::reset, py::arg("t"), py::arg("measurement"),
            py::arg("estimate") = py::none(),
            "Starts the observer at time t [s] consistent with the measured state (no "

@@ -129,6 +129,12 @@ TEST(RotorOptions, InvalidValuesNameTheKey) {
   o = RotorOptions{};
   o.thrust_max = 0.0;
   EXPECT_THROW(o.validate("a"), Error);
+  // Reversible rotors push down: a negative lower limit is a limit like any other.
+  o.thrust_min = -2.0;
+  o.thrust_max = 3.0;
+  EXPECT_NO_THROW(o.validate("a"));
+  const RotorAllocation reversible(o);
+  EXPECT_LT(reversible.saturated_thrusts(Wrench(-4.0, 0.0, 0.0, 0.0))[0], -0.99);
   o = RotorOptions{};
   o.torque_ratio = 0.0;
   EXPECT_THROW(RotorAllocation{o}, Error);

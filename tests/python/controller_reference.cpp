@@ -1,6 +1,7 @@
 // flatquad_controller_reference: the C++ side of tests/python/test_controller.py. Builds the
 // controller KIND from a scenario's vehicle and track options with the library's own classes
-// (FlatnessController; ObserverController for fb_dob and ff_dob), then reads commands on stdin,
+// (FlatnessController; ObserverController for fb_dob and ff_dob; CompensatedController when the
+// track section has a compensation), then reads commands on stdin,
 //   reset <t> <X: 10 numbers>
 //   step <t> <X: 10 numbers> <reference jet: 21 numbers, axis x derivatives 0..6, then y, z>
 // and prints one line per step: u1 u2 u3 and the estimate in disturbance units (5 numbers), in
@@ -12,6 +13,7 @@
 #include <sstream>
 #include <string>
 
+#include "flatquad/control/compensated_controller.hpp"
 #include "flatquad/control/flatness_controllers.hpp"
 #include "flatquad/control/observer_controller.hpp"
 #include "number_format.hpp"
@@ -37,7 +39,11 @@ int main(int argc, char** argv) {
     const flatquad::VehicleParameters& vehicle = s.problem.vehicle;
     const flatquad::FlatnessController controller(kind, vehicle, s.track.controller);
     std::optional<flatquad::ObserverController> observer;
-    if (controller.observer()) {
+    std::optional<flatquad::CompensatedController> compensated;
+    if (s.track.compensation.enabled()) {
+      compensated.emplace(controller, flatquad::DisturbanceObserver(vehicle, s.track.observer),
+                          s.track.compensation);
+    } else if (controller.observer()) {
       observer.emplace(controller, flatquad::DisturbanceObserver(vehicle, s.track.observer));
     }
     std::string line;
@@ -50,6 +56,7 @@ int main(int argc, char** argv) {
       for (int i = 0; i < 10; ++i) in >> X[i];
       if (command == "reset") {
         if (observer) observer->reset(t, X);
+        if (compensated) compensated->reset();
         continue;
       }
       flatquad::ReferenceJet Fd;
@@ -60,9 +67,14 @@ int main(int argc, char** argv) {
         std::cerr << "bad line: " << line << "\n";
         return 2;
       }
-      const flatquad::ControlOutput out = observer ? observer->step(t, X, Fd) : controller(Fd, X);
+      const flatquad::ControlOutput out = compensated ? compensated->step(t, X, Fd)
+                                          : observer  ? observer->step(t, X, Fd)
+                                                      : controller(Fd, X);
       Eigen::Matrix<double, 5, 1> d = Eigen::Matrix<double, 5, 1>::Zero();
       if (observer) d = observer->estimate().in_disturbance_units(vehicle);
+      if (compensated && controller.observer()) {
+        d = compensated->estimate().in_disturbance_units(vehicle);
+      }
       std::string row;
       for (int i = 0; i < 3; ++i) row += cli::format_number(out.u[i]) + " ";
       for (int i = 0; i < 5; ++i) row += cli::format_number(d[i]) + " ";

@@ -91,6 +91,74 @@ def test_step_equals_the_cpp_controller(kind, form, reconstruction, controller_r
     assert "ok" in statuses and len(statuses) >= 2  # the guards were exercised too
 
 
+COMPENSATION = """  compensation:
+    actuator: {{layout: x, lag_up: 0.0125, lag_down: 0.025, thrust_max: 4.0}}
+    measurement_delay: 0.01
+    input_delay: 0.004
+    rigid_body: {rigid}
+    observer_lag: 0.04
+  integrator: {{control_rate: 500}}
+"""
+
+
+@pytest.mark.parametrize("kind,rigid", [("fb", "false"), ("rff", "true"), ("fb_dob", "true"),
+                                        ("ff_dob", "false")])
+def test_compensated_step_equals_the_cpp_controller(kind, rigid, controller_reference_exe,
+                                                    tmp_path):
+    """track.compensation through Controller: the law with its rotor model, prediction, lead and
+    rigid-body torque map is the C++ CompensatedController's step to the bit, and it takes
+    nothing but the measurement and the jet."""
+    text = (VEHICLE + TRACK.format(kind=kind, form="per_axis", reconstruction="quasi_static") +
+            COMPENSATION.format(rigid=rigid))
+    path = tmp_path / "controller.yaml"
+    path.write_text(text)
+    rng = np.random.default_rng(7)
+    n = 300
+    t, X, F = random_steps(rng, n)
+    X[:, [7, 9]] *= 0.2  # rates the rotors' lead can follow
+    code, out, err = run([controller_reference_exe, str(path), kind],
+                         input=command_lines(0.0, X[0], t, X, F))
+    assert code == 0, err
+    expected = [line.split(" | ") for line in out.splitlines()]
+    mapping = yaml.safe_load(text)
+    options = dict(mapping["track"])
+    del options["controllers"], options["integrator"]
+    c = flatquad.Controller(kind, vehicle=mapping["vehicle"], **options)
+    assert c.compensated
+    c.reset(0.0, X[0])
+    statuses = set()
+    for i in range(n):
+        u = c.step(t[i], X[i], F[i])
+        numbers = np.array([float(v) for v in expected[i][0].split()])
+        assert np.array_equal(u.view(np.uint64), numbers[:3].view(np.uint64)), (i, u)
+        estimate = c.estimate if c.has_observer else np.zeros(5)
+        assert np.array_equal(estimate.view(np.uint64), numbers[3:].view(np.uint64)), i
+        assert c.status == expected[i][1]
+        statuses.add(c.status)
+    assert "ok" in statuses
+    with pytest.raises(flatquad.Error, match="takes nothing more"):
+        c.set_applied_input([4.9, 0.0, 0.0])
+    with pytest.raises(flatquad.Error, match="no warm start"):
+        c.reset(0.0, X[0], estimate=[0.1, 0, 0, 0, 0])
+
+
+def test_compensation_with_nothing_modelled_is_the_plain_law():
+    plain = flatquad.Controller("fb")
+    same = flatquad.Controller("fb", compensation={"lead": True})
+    assert not same.compensated  # nothing modelled: the plain law itself
+    jet = np.zeros((3, 7))
+    state = np.zeros(10)
+    state[1] = 0.3
+    assert np.array_equal(plain.step(0.0, state, jet), same.step(0.0, state, jet))
+
+
+def test_bad_compensation_raises_a_scenario_error_naming_the_key():
+    with pytest.raises(flatquad.ScenarioError, match="track.compensation.lead_gain"):
+        flatquad.Controller("fb", compensation={"measurement_delay": 0.01, "lead_gain": 2})
+    with pytest.raises(flatquad.ScenarioError, match="track.compensation.measurement_delay"):
+        flatquad.Controller("fb", compensation={"measurement_delay": -0.01})
+
+
 def test_a_jet_shorter_than_the_controller_reads_is_refused():
     c = flatquad.Controller("rff", robust={"beta": 1.0, "form": "vector"})
     with pytest.raises(flatquad.Error):

@@ -183,7 +183,7 @@ class CompensatedController {
         command = lead_command(f_des, rate, now);
       }
     }
-    if (options_.actuator_model) {  // rotors never pull: thrust_min >= 0 always binds
+    if (options_.actuator_model) {  // rotors always have limits (thrust_min 0: they cannot pull)
       command = rotors_.saturated_thrusts(rotors_.wrench(command));
     }
     if (first) {

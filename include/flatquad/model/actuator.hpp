@@ -68,24 +68,21 @@ inline const char* to_string(RotorLayout layout) {
 struct RotorOptions {
   RotorLayout layout = RotorLayout::kX;
   double torque_ratio = 0.016;  ///< c: yaw drag torque per thrust [m] (> 0)
-  double thrust_min = 0.0;      ///< per-rotor lower limit [N] (>= 0)
+  double thrust_min = 0.0;  ///< per-rotor lower limit [N]; 0: rotors cannot pull, < 0: reversible
   double thrust_max = std::numeric_limits<double>::infinity();  ///< per-rotor upper limit [N]
   double lag_up = 0.0;    ///< time constant of a rising rotor [s] (>= 0; 0: ideal)
   double lag_down = 0.0;  ///< time constant of a falling rotor [s]
 
   bool has_lag() const { return lag_up > 0.0 || lag_down > 0.0; }
-  bool has_limits() const {
-    return thrust_min > 0.0 || thrust_max < std::numeric_limits<double>::infinity();
-  }
 
   /// Throws Error naming `name` (e.g. "track.plant.actuator") for values outside their domain.
   void validate(const std::string& name) const {
     require(
         std::isfinite(torque_ratio) && torque_ratio > 0.0,
         name + ".torque_ratio: expected a finite ratio > 0 m, got " + std::to_string(torque_ratio));
-    require(
-        std::isfinite(thrust_min) && thrust_min >= 0.0,
-        name + ".thrust_min: expected a finite thrust >= 0 N, got " + std::to_string(thrust_min));
+    // Negative: reversible rotors (variable pitch) that can push down.
+    require(std::isfinite(thrust_min),
+            name + ".thrust_min: expected a finite thrust [N], got " + std::to_string(thrust_min));
     require(!std::isnan(thrust_max) && thrust_max > thrust_min,
             name + ".thrust_max: expected a thrust above thrust_min (" +
                 std::to_string(thrust_min) + " N), got " + std::to_string(thrust_max));
