@@ -29,6 +29,11 @@ sed 's/control_rate: continuous/control_rate: 500/' scenarios/paper-sim2-min-tim
   > "$out/repro/paper-sim2-min-time-500hz.yaml"
 "$track" "$out/repro/paper-sim2-min-time-500hz.yaml" --plan "$out/paper-sim2-min-time/plan.json" \
   -o "$out/repro/paper-sim2-min-time-500hz" --quiet
+# Simulation 1 flown by the rigid body with lagging rotors and an old measurement, every law
+# configured for that vehicle (the plan of paper-sim1; exit code 1 when a law fails, as ff_dob
+# does there: that is a result, reported in the table)
+"$track" scenarios/paper-sim1-rigid.yaml --plan "$out/paper-sim1/plan.json" \
+  -o "$out/repro/paper-sim1-rigid" --quiet 2> /dev/null || [[ $? -eq 1 ]]
 # Simulation 1 as printed with faster tracking poles (the plan of paper-sim1)
 "$track" scenarios/paper-sim1-fast-poles.yaml --plan "$out/paper-sim1/plan.json" \
   -o "$out/repro/paper-sim1-fast-poles" --quiet 2> /dev/null

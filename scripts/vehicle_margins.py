@@ -134,6 +134,8 @@ def prepare(args, path):
                 act.pop(k, None)
             act["lag"] = 0.0
             plant["actuator"] = act
+    if args.reversible_rotors and "actuator" in track.get("plant", {}):
+        track["plant"]["actuator"] = dict(track["plant"]["actuator"] or {}, thrust_min=-1000.0)
     if args.plant:
         track.setdefault("plant", {})["model"] = args.plant
     if args.rate:
