@@ -335,6 +335,28 @@ BENCHMARK(BM_Step)
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 
+/// The ticks and measured states of an observer law's own 500 Hz flight of Simulation 1 (recorded
+/// once, outside the timed regions), for the stateful steps to run on a plant that answers them.
+struct RecordedFlight {
+  std::vector<double> times;
+  std::vector<State> states;
+};
+RecordedFlight recorded_flight(const Scenario& s, const Variant& v) {
+  ObserverTracker<> tracker(s.reference, make_controller(s, v),
+                            DisturbanceObserver(VehicleParameters{}, ObserverOptions{}));
+  SimulationOptions sim;
+  sim.control_rate = 500.0;
+  sim.output_rate = 500.0;
+  const SimulationResult flight = simulate_closed_loop(tracker, s.plant, sim);
+  if (!flight.ok()) throw std::runtime_error("bench_control: " + flight.message);
+  RecordedFlight r;
+  for (const TrackingSample& sample : flight.samples) {
+    r.times.push_back(sample.t);
+    r.states.push_back(sample.state);
+  }
+  return r;
+}
+
 /// fb_dob / ff_dob as an autopilot runs them: ObserverTracker::step at the 500 Hz tick grid, i.e.
 /// the observer's propagation over the elapsed period and its correction, the reference jet and
 /// the law. The measured states are those of the same controller's own 500 Hz flight of
@@ -345,17 +367,9 @@ void BM_ObserverTrackerStep(benchmark::State& state) {
   const Scenario& s = simulation_1();
   ObserverTracker<> tracker(s.reference, make_controller(s, v),
                             DisturbanceObserver(VehicleParameters{}, ObserverOptions{}));
-  SimulationOptions sim;
-  sim.control_rate = 500.0;
-  sim.output_rate = 500.0;
-  const SimulationResult flight = simulate_closed_loop(tracker, s.plant, sim);
-  if (!flight.ok()) throw std::runtime_error("bench_control: " + flight.message);
-  std::vector<double> times;
-  std::vector<State> X;
-  for (const TrackingSample& sample : flight.samples) {
-    times.push_back(sample.t);
-    X.push_back(sample.state);
-  }
+  const RecordedFlight f = recorded_flight(s, v);
+  const std::vector<double>& times = f.times;
+  const std::vector<State>& X = f.states;
   tracker.reset(times[0], X[0]);
   measure_steps(state, v, times.size(), [&](std::size_t k) {
     if (k == 0) tracker.reset(times[0], X[0]);
@@ -375,19 +389,9 @@ BENCHMARK(BM_ObserverTrackerStep)
 void BM_CompensatedStep(benchmark::State& state) {
   const Variant& v = kVariants[static_cast<std::size_t>(state.range(0))];
   const Scenario& s = simulation_1();
-  ObserverTracker<> flown(s.reference, make_controller(s, kVariants[kFirstObserverVariant]),
-                          DisturbanceObserver(VehicleParameters{}, ObserverOptions{}));
-  SimulationOptions sim;
-  sim.control_rate = 500.0;
-  sim.output_rate = 500.0;
-  const SimulationResult flight = simulate_closed_loop(flown, s.plant, sim);
-  if (!flight.ok()) throw std::runtime_error("bench_control: " + flight.message);
-  std::vector<double> times;
-  std::vector<State> X;
-  for (const TrackingSample& sample : flight.samples) {
-    times.push_back(sample.t);
-    X.push_back(sample.state);
-  }
+  const RecordedFlight f = recorded_flight(s, kVariants[kFirstObserverVariant]);
+  const std::vector<double>& times = f.times;
+  const std::vector<State>& X = f.states;
   CompensationOptions co;
   co.actuator_model = true;
   co.actuator.lag_up = co.actuator.lag_down = 0.03;

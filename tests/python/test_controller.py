@@ -53,6 +53,21 @@ def command_lines(t0, X0, t, X, F):
     return "\n".join(rows) + "\n"
 
 
+def steps_equal_the_reference(c, t, X, F, expected):
+    """Steps the Controller c through the ticks and asserts each command, estimate and status
+    equal the C++ reference's line to the bit; returns the statuses seen."""
+    statuses = set()
+    for i in range(len(t)):
+        u = c.step(t[i], X[i], F[i])
+        numbers = np.array([float(v) for v in expected[i][0].split()])
+        assert np.array_equal(u.view(np.uint64), numbers[:3].view(np.uint64)), (i, u)
+        estimate = c.estimate if c.has_observer else np.zeros(5)
+        assert np.array_equal(estimate.view(np.uint64), numbers[3:].view(np.uint64)), i
+        assert c.status == expected[i][1]
+        statuses.add(c.status)
+    return statuses
+
+
 @pytest.mark.parametrize("kind,form,reconstruction", KINDS,
                          ids=[f"{k}-{f}-{r}" for k, f, r in KINDS])
 def test_step_equals_the_cpp_controller(kind, form, reconstruction, controller_reference_exe,
@@ -80,14 +95,7 @@ def test_step_equals_the_cpp_controller(kind, form, reconstruction, controller_r
         assert c.kind == kind and c.has_observer == kind.endswith("_dob")
         assert c.reference_order == (6 if form == "vector" and kind == "rff" else 4)
         c.reset(t0, X0)
-        for i in range(n):
-            u = c.step(t[i], X[i], F[i])
-            numbers = np.array([float(v) for v in expected[i][0].split()])
-            assert np.array_equal(u.view(np.uint64), numbers[:3].view(np.uint64)), (i, u)
-            estimate = c.estimate if c.has_observer else np.zeros(5)
-            assert np.array_equal(estimate.view(np.uint64), numbers[3:].view(np.uint64)), i
-            assert c.status == expected[i][1]
-            statuses.add(c.status)
+        statuses |= steps_equal_the_reference(c, t, X, F, expected)
     assert "ok" in statuses and len(statuses) >= 2  # the guards were exercised too
 
 
@@ -126,16 +134,7 @@ def test_compensated_step_equals_the_cpp_controller(kind, rigid, controller_refe
     c = flatquad.Controller(kind, vehicle=mapping["vehicle"], **options)
     assert c.compensated
     c.reset(0.0, X[0])
-    statuses = set()
-    for i in range(n):
-        u = c.step(t[i], X[i], F[i])
-        numbers = np.array([float(v) for v in expected[i][0].split()])
-        assert np.array_equal(u.view(np.uint64), numbers[:3].view(np.uint64)), (i, u)
-        estimate = c.estimate if c.has_observer else np.zeros(5)
-        assert np.array_equal(estimate.view(np.uint64), numbers[3:].view(np.uint64)), i
-        assert c.status == expected[i][1]
-        statuses.add(c.status)
-    assert "ok" in statuses
+    assert "ok" in steps_equal_the_reference(c, t, X, F, expected)
     with pytest.raises(flatquad.Error, match="takes nothing more"):
         c.set_applied_input([4.9, 0.0, 0.0])
     with pytest.raises(flatquad.Error, match="no warm start"):
