@@ -441,22 +441,17 @@ class CompensatedTracker {
 
   /// One control tick at t [s] with the (delayed) measurement. Allocates nothing.
   ControlOutput step(double t, const State& measured) noexcept {
-    return controller_.step(t, measured, [this](double s) { return jet(s); });
+    return controller_.step(t, measured, [this](double s) { return tracker_.reference_jet(s); });
   }
 
   /// The same with a held jet before `until` (a hover before the mission).
   ControlOutput step(double t, const State& measured, double until,
                      const ReferenceJet& held) noexcept {
-    return controller_.step(t, measured, [&](double s) { return s < until ? held : jet(s); });
+    return controller_.step(t, measured,
+                            [&](double s) { return s < until ? held : tracker_.reference_jet(s); });
   }
 
  private:
-  ReferenceJet jet(double s) const noexcept {
-    // The lead reads derivatives up to the law's order at two times; 6 keeps the robust vector
-    // form's.
-    return tracker_.reference_jet(s);
-  }
-
   TrajectoryTracker<Reference> tracker_;
   CompensatedController controller_;
 };
